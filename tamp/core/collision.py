@@ -679,7 +679,11 @@ class CollisionChecker:
 
     def is_valid(self, q: np.ndarray) -> bool:
         """True when ``q`` (full joint vector) has no collision."""
-        q = self.robot.check_q(q)
+        return self.is_valid_unchecked(self.robot.check_q(q))
+
+    def is_valid_unchecked(self, q: np.ndarray) -> bool:
+        """:meth:`is_valid` without input validation, for planners' inner loops: ``q`` must be
+        a contiguous float array of length ``nq`` with finite values."""
         self.stats.state_checks += 1
         if not self.use_filter:
             return self.is_valid_exact(q, _validated=True)

@@ -471,24 +471,43 @@ def evaluate_state(
         status = UNDECIDED
     if not want_clearance or n_pairs == 0:
         return status, 0.0
-    for _ in range(8):  # refine the binding pairs until the bound is tight
-        best = 0
-        for p in range(1, n_pairs):
-            if t_pair[p] < t_pair[best]:
-                best = p
-        if refined[best] or t_pair[best] >= 1.0:
-            break
-        lower = _pair_lower(
-            best, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at
-        )
-        a = p_a[best]
-        rate = rates[a] + (rates[p_b[best]] if p_kind[best] == 1 else 0.0)
-        refined[best] = True
-        t_pair[best] = max(lower, 0.0) / rate if rate > 0.0 else _FAR
-    clearance = 1.0
+    # Pass 2: the bound is the smallest t over the pairs. Unrefined pairs only have their
+    # bounding-sphere gap; refine them in increasing order of that gap while they could still
+    # be the smallest (at most 8 of them).
+    best = 1.0
+    n_candidates = 0
     for p in range(n_pairs):
-        if t_pair[p] < clearance:
-            clearance = t_pair[p]
+        if refined[p]:
+            if t_pair[p] < best:
+                best = t_pair[p]
+        elif t_pair[p] < 1.0:
+            n_candidates += 1
+    if n_candidates > 0:
+        keys = np.empty(n_candidates)
+        ids = np.empty(n_candidates, dtype=np.int64)
+        m = 0
+        for p in range(n_pairs):
+            if not refined[p] and t_pair[p] < 1.0:
+                keys[m] = t_pair[p]
+                ids[m] = p
+                m += 1
+        order = np.argsort(keys)
+        for r in range(n_candidates):
+            p = ids[order[r]]
+            if t_pair[p] >= best:
+                break  # this and every later candidate is already no smaller than the bound
+            if r == 8:  # every earlier candidate was refined
+                best = t_pair[p]  # not refined: its bounding-sphere gap is the bound
+                break
+            lower = _pair_lower(
+                p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at
+            )
+            a = p_a[p]
+            rate = rates[a] + (rates[p_b[p]] if p_kind[p] == 1 else 0.0)
+            t = max(lower, 0.0) / rate if rate > 0.0 else _FAR
+            if t < best:
+                best = t
+    clearance = best
     return status, clearance
 
 

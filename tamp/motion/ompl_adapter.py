@@ -146,8 +146,20 @@ class OmplSpace:
 
         self.to_x = to_x
 
+        # The callbacks run thousands of times per plan: they fill preallocated full joint
+        # vectors and call the checker's unvalidated fast paths (OMPL keeps states in bounds).
+        checker = space.checker
+        indices = space.indices
+        resolution, continuous = space.resolution, space.continuous
+        q_a, q_b = space.base.copy(), space.base.copy()
+
+        def fill(q: np.ndarray, state) -> np.ndarray:
+            for i in range(dim):
+                q[indices[i]] = state[i] if unit else state[i] / scale[i]
+            return q
+
         def is_valid(state) -> bool:
-            return space.is_valid(to_x(state))
+            return checker.is_valid_unchecked(fill(q_a, state))
 
         self.si.setStateValidityChecker(is_valid)
 
@@ -155,7 +167,7 @@ class OmplSpace:
             """Checks a whole edge in one compiled call, at the problem's workspace resolution."""
 
             def checkMotion(self, s1, s2, *rest):
-                return space.motion_free(to_x(s1), to_x(s2))
+                return checker.motion_is_free(fill(q_a, s1), fill(q_b, s2), resolution, continuous)
 
         self._motion_validator = _Motion(self.si)
         self.si.setMotionValidator(self._motion_validator)
