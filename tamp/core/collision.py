@@ -849,8 +849,7 @@ class CollisionChecker:
                 if not d > 0.0:  # within the margin (or colliding)
                     self.stats.state_checks += int(ctrl[3])
                     return t, int(ctrl[3]), q, before(t)
-                a, b = int(self._p_a[p]), int(self._p_b[p])
-                rate = rates[a] + (rates[b] if self._p_kind[p] == 1 else 0.0)
+                rate = rates[p]
                 if rate > 0:
                     reach = min(reach, d / rate)
             if not kernels.motion_record(t, reach, steps, found, ivals, ctrl, tcur):
@@ -885,7 +884,7 @@ class CollisionChecker:
             np.zeros(2),  # ordered walk: next state, last free state
             np.empty(len(self._p_a), dtype=np.bool_),
             np.zeros(1),
-            np.zeros(len(self._b_joint)),
+            np.zeros(len(self._p_a)),  # per-pair travel bounds (m)
         )
         return self._motion_scratch
 

@@ -15,9 +15,10 @@ fine spheres that cover the same piece more tightly. A coarse sphere that touche
 replaced by its fine spheres before a pair is called undecided.
 
 For a free state the kernels also bound how long the robot stays free along a motion: with
-``rates[b]`` the most any point of body b moves over the whole motion (m), a pair whose spheres
-are ``g`` apart stays apart for a fraction ``g / rate`` of the motion (both rates for a self
-pair). That is conservative advancement, and :func:`check_motion_ca` uses it to skip states.
+``rates[p]`` the most the distance of pair p can shrink over the whole motion (m; the body's
+travel against an obstacle, the two bodies' travel relative to each other for a self pair), a
+pair whose spheres are ``g`` apart stays apart for a fraction ``g / rate`` of the motion. That
+is conservative advancement, and :func:`check_motion_ca` uses it to skip states.
 
 The data layout (contiguous arrays built by :class:`tamp.core.collision.CollisionChecker` and
 packed by :func:`pack`):
@@ -273,6 +274,7 @@ def _dist3(a, b):
 
 
 _FAR = 1e9
+_REFINE = 8  # at most this many pairs refined for a state's clearance
 
 
 @nb.njit(**_INLINE)
@@ -392,12 +394,15 @@ def evaluate_state(
     fine_at,
     gfs,
     gbs,
+    top_t,
+    top_p,
 ):
     """Classify joint vector ``q``; returns ``(status, clearance)``.
 
     ``model`` is the unpacked tuple; ``undecided`` (P,) receives the pairs for the exact check.
-    With ``want_clearance``, ``clearance`` is the fraction of the motion (with per-body travel
-    ``rates``, m) over which the state provably stays free, capped at 1; otherwise 0.
+    With ``want_clearance``, ``clearance`` is the fraction of the motion (with per-pair travel
+    bounds ``rates``, m; :func:`motion_rates`) over which the state provably stays free, capped
+    at 1; otherwise 0.
 
     Pass 1 decides every pair whose bounding spheres overlap. Pass 2 (clearance only) takes the
     bounding-sphere gaps of the other pairs as lower bounds and refines the few that bind. The
@@ -430,7 +435,6 @@ def evaluate_state(
         if p_kind[p] == 1:
             gap = _dist3(bound_w[a], bound_w[other]) - b_bound[a, 3] - b_bound[other, 3]
             gap -= padding
-            rate = rates[a] + rates[other]
         else:
             # the body's bounding sphere against the exact obstacle (much tighter than two
             # bounding spheres for a wall or a table)
@@ -439,7 +443,7 @@ def evaluate_state(
                 gap = _point_obstacle(bound_w[a], other, o_kind, o_X_OW, o_param, o_planes, planes)
                 gap -= b_bound[a, 3]
             gap -= padding
-            rate = rates[a]
+        rate = rates[p]
         if gap > 0.0:
             refined[p] = False
             t_pair[p] = gap / rate if rate > 0.0 else _FAR
@@ -469,44 +473,45 @@ def evaluate_state(
         refined[p] = True
         t_pair[p] = _FAR  # left to the exact check; the others bound the clearance
         status = UNDECIDED
-    if not want_clearance or n_pairs == 0:
+    if not want_clearance:
         return status, 0.0
     # Pass 2: the bound is the smallest t over the pairs. Unrefined pairs only have their
     # bounding-sphere gap; refine them in increasing order of that gap while they could still
-    # be the smallest (at most 8 of them).
+    # be the smallest (at most _REFINE of them): one pass keeps the _REFINE + 1 smallest in
+    # insertion order (no allocation, no sort of them all).
     best = 1.0
-    n_candidates = 0
+    n_top = 0
     for p in range(n_pairs):
+        t = t_pair[p]
         if refined[p]:
-            if t_pair[p] < best:
-                best = t_pair[p]
-        elif t_pair[p] < 1.0:
-            n_candidates += 1
-    if n_candidates > 0:
-        keys = np.empty(n_candidates)
-        ids = np.empty(n_candidates, dtype=np.int64)
-        m = 0
-        for p in range(n_pairs):
-            if not refined[p] and t_pair[p] < 1.0:
-                keys[m] = t_pair[p]
-                ids[m] = p
-                m += 1
-        order = np.argsort(keys)
-        for r in range(n_candidates):
-            p = ids[order[r]]
-            if t_pair[p] >= best:
-                break  # this and every later candidate is already no smaller than the bound
-            if r == 8:  # every earlier candidate was refined
-                best = t_pair[p]  # not refined: its bounding-sphere gap is the bound
-                break
-            lower = _pair_lower(
-                p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at
-            )
-            a = p_a[p]
-            rate = rates[a] + (rates[p_b[p]] if p_kind[p] == 1 else 0.0)
-            t = max(lower, 0.0) / rate if rate > 0.0 else _FAR
             if t < best:
                 best = t
+            continue
+        if t >= 1.0 or (n_top == _REFINE + 1 and t >= top_t[_REFINE]):
+            continue
+        k = n_top if n_top < _REFINE + 1 else _REFINE
+        while k > 0 and top_t[k - 1] > t:
+            top_t[k] = top_t[k - 1]
+            top_p[k] = top_p[k - 1]
+            k -= 1
+        top_t[k] = t
+        top_p[k] = p
+        if n_top < _REFINE + 1:
+            n_top += 1
+    for r in range(n_top):
+        p = top_p[r]
+        if top_t[r] >= best:
+            break  # this and every later candidate is already no smaller than the bound
+        if r == _REFINE:  # every earlier candidate was refined
+            best = top_t[r]  # not refined: its bounding-sphere gap is the bound
+            break
+        lower = _pair_lower(
+            p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at
+        )
+        rate = rates[p]
+        t = max(lower, 0.0) / rate if rate > 0.0 else _FAR
+        if t < best:
+            best = t
     clearance = best
     return status, clearance
 
@@ -527,6 +532,8 @@ def _scratch(model):
         np.full(model[7].shape[0], -1, dtype=np.int64),
         np.empty(60),
         np.zeros(8, dtype=np.bool_),
+        np.empty(_REFINE + 1),
+        np.empty(_REFINE + 1, dtype=np.int64),
     )
 
 
@@ -540,16 +547,15 @@ def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecide
     model = _unpack(F, I)
     exact = _unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
-    T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs = _scratch(
-        model
-    )
-    rates = np.zeros(model[4].shape[0])
+    (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
+     top_p) = _scratch(model)  # fmt: skip
+    rates = np.zeros(model[18].shape[0])
     n = Q.shape[0]
     for i in range(n):
         s, _ = evaluate_state(
             Q[i], model, exact, use_exact, padding, rates, False, undecided[i], T, outer_w,
             fine_w, inner_w,
-            bound_w, level, t_pair, refined, i, fine_at, gfs, gbs,
+            bound_w, level, t_pair, refined, i, fine_at, gfs, gbs, top_t, top_p,
         )  # fmt: skip
         status[i] = s
         if stop_at_collision and s == COLLIDING:
@@ -664,7 +670,7 @@ def check_motion_ca(
 ):
     """Resumable, continuous check of the motion ``q0 -> q1``.
 
-    ``rates[b]`` (m) bounds how far any point of body b moves along the whole motion, so a free
+    ``rates[p]`` (m) bounds how much pair p's distance shrinks along the whole motion, so a free
     state at fraction t whose pairs are at least g apart proves the whole stretch
     ``[t - g / rate, t + g / rate]`` free (conservative advancement), not only the state. The
     check finishes when recorded stretches cover all of [0, 1]:
@@ -685,9 +691,8 @@ def check_motion_ca(
     model = _unpack(F, I)
     exact = _unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
-    T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs = _scratch(
-        model
-    )
+    (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
+     top_p) = _scratch(model)  # fmt: skip
     q = np.empty(q0.shape[0])
     while True:
         phase = ctrl[_PHASE]
@@ -725,7 +730,8 @@ def check_motion_ca(
         ctrl[_CHECKED] += 1
         status, c = evaluate_state(
             q, model, exact, use_exact, padding, rates, True, undecided, T, outer_w, fine_w,
-            inner_w, bound_w, level, t_pair, refined, ctrl[_CHECKED], fine_at, gfs, gbs,
+            inner_w, bound_w, level, t_pair, refined, ctrl[_CHECKED], fine_at, gfs, gbs, top_t,
+            top_p,
         )  # fmt: skip
         if status == COLLIDING:
             return MOTION_COLLIDING, t
@@ -738,8 +744,9 @@ def check_motion_ca(
 
 @nb.njit(**_JIT)
 def motion_rates(q0, q1, levers, model, rates):
-    """Per-body travel bounds ``rates`` (B,) in metres for the motion ``q0 -> q1``; returns the
-    largest.
+    """Per-pair travel bounds ``rates`` (P,) in metres for the motion ``q0 -> q1``: how much the
+    distance of each checked pair can shrink over the whole motion. Returns the most any point
+    of any body moves in the world (m), which sets the grid of the discrete check.
 
     A point of body b moves at most ``sum_i |dq_i| r_i`` where r_i bounds its distance from
     joint i's axis during the motion. The static lever arm ``levers[b, i]`` bounds r_i in every
@@ -747,14 +754,23 @@ def motion_rates(q0, q1, levers, model, rates):
     exact) plus how far the joints after i can carry the body meanwhile,
     ``sum_{j > i} |dq_j| levers[b, j]`` -- joints before i move the body and the axis together,
     and joint i itself turns about it, so neither changes r_i. The smaller of the two is used.
+
+    A body against a world obstacle shrinks their distance by at most the body's travel. Two
+    bodies' distance does not change when the joints they share (those above their common
+    ancestor) move, since those carry both rigidly: only the joints on the path between them
+    count, each body's share measured in the frame of the common ancestor (distance to an axis
+    is invariant under a rigid motion of point and axis together).
     """
     j_parent, j_place, j_axis, j_kind, b_joint, b_bound = (
         model[0], model[1], model[2], model[3], model[4], model[5],
     )  # fmt: skip
+    p_a, p_b, p_kind = model[18], model[19], model[20]
     n_joints = q0.shape[0]
     T = np.empty((n_joints, 4, 4))
     joint_poses(q0, j_parent, j_place, j_axis, j_kind, T)
     n_bodies = levers.shape[0]
+    contrib = np.zeros((n_bodies, n_joints))  # (b, i): |dq_i| times b's lever arm about i
+    body = np.zeros(n_bodies)
     top = 0.0
     for b in range(n_bodies):
         j = b_joint[b]
@@ -782,11 +798,35 @@ def motion_rates(q0, q1, levers, model, rates):
                 pz = dx * ay - dy * ax
                 r0 = math.sqrt(px * px + py * py + pz * pz) + b_bound[b, 3]
                 lever = min(lever, r0 + carry)
+            contrib[b, i] = dq * lever
             acc += dq * lever
             carry += dq * levers[b, i]
-        rates[b] = acc
+        body[b] = acc
         if acc > top:
             top = acc
+    mark = np.zeros(n_joints, dtype=np.int64)
+    for p in range(p_a.shape[0]):
+        a = p_a[p]
+        if p_kind[p] == 0:
+            rates[p] = body[a]
+            continue
+        b = p_b[p]
+        # the joints above body a (its own included), then b's up to the common ancestor
+        j = b_joint[a]
+        while j >= 0:
+            mark[j] = p + 1
+            j = j_parent[j]
+        rate = 0.0
+        j = b_joint[b]
+        while j >= 0 and mark[j] != p + 1:
+            rate += contrib[b, j]
+            j = j_parent[j]
+        common = j  # -1: the world
+        j = b_joint[a]
+        while j != common:
+            rate += contrib[a, j]
+            j = j_parent[j]
+        rates[p] = rate
     return top
 
 
@@ -813,7 +853,7 @@ def motion_begin(
     continuous,
     extents,
 ):
-    """Start checking the motion ``q0 -> q1``: per-body travel bounds ``rates`` (B,) from the
+    """Start checking the motion ``q0 -> q1``: per-pair travel bounds ``rates`` (P,) from the
     lever arms ``levers`` (B, nq), a grid of steps for ``resolution`` (m), then the first
     :func:`check_motion_ca` call. Returns ``(code, t, steps)``; a code of -1 means the scratch
     holds fewer than ``steps + 1`` grid states (grow it and call again); -3 that a joint is

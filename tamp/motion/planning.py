@@ -62,8 +62,9 @@ class PlanningProblem:
     optimising planners improve it until the budget is spent). ``options`` are the planner's
     own settings (see :func:`tamp.motion.ompl_adapter.planner_options`). With ``certify`` (the
     default) the returned path is checked continuously, every edge at every point (see
-    :meth:`~tamp.core.collision.CollisionChecker.check_motion`); when an edge fails, the problem
-    is planned again with continuous checks throughout, in the time left.
+    :meth:`~tamp.core.collision.CollisionChecker.check_motion`); an edge that fails is replaced
+    by a detour between its ends planned with continuous checks, and when that fails too the
+    problem is planned again with continuous checks throughout, in the time left.
     """
 
     checker: CollisionChecker
@@ -314,9 +315,17 @@ def plan(problem: PlanningProblem) -> PlanResult:
     if problem.certify and attempt.status is PlanStatus.EXACT:
         certified = attempt.certified or space.certify(attempt.path)
         if not certified:
+            deadline = t0 + problem.time_limit
+            repaired = _repair(problem, backend, space, attempt.path, deadline)
+            if repaired is not None:
+                attempt = dataclasses.replace(
+                    attempt, path=repaired, length_after=metric.path_length(repaired)
+                )
+                certified = True
+        if not certified:
             log.info(
-                "the path missed a collision between checked states; planning again with "
-                "continuous motion checks"
+                "an edge missed a collision between checked states and could not be replanned "
+                "alone; planning again with continuous motion checks"
             )
             left = problem.time_limit - (time.perf_counter() - t0)
             continuous = dataclasses.replace(space, continuous=True)
@@ -368,6 +377,98 @@ class _Attempt:
     length_after: float
     message: str
     certified: bool = False  # every edge already checked continuously
+
+
+def _repair(
+    problem: PlanningProblem,
+    backend: Backend,
+    space: GroupSpace,
+    path: np.ndarray,
+    deadline: float,
+) -> np.ndarray | None:
+    """Replace each stretch of ``path`` (group vectors) that fails the continuous check by a
+    detour between the stretch's ends planned with continuous checks; the rest of the path
+    stays. Returns the new path, every edge of it free continuously, or None when a stretch
+    cannot be replanned in the time left (the caller then plans the whole problem again).
+
+    An edge fails when the robot passes within the contact tolerance of something between the
+    discrete check's states, or ends at a vertex that close to something; such vertices are
+    dropped, so a stretch runs from the last vertex before the failure that keeps the
+    tolerance to the first one after it. A local detour is far cheaper than a new plan."""
+    continuous = dataclasses.replace(space, continuous=True)
+    n = len(path)
+    # a vertex is usable when it keeps the contact tolerance (a zero-length continuous motion)
+    usable = [continuous.motion_free(x, x) for x in path]
+    if not (usable[0] and usable[-1]):
+        return None  # the start or the goal itself is within the contact tolerance
+    pieces = [path[:1]]
+    k = 0
+    while k < n - 1:
+        j = k + 1
+        if usable[j] and continuous.motion_free(path[k], path[j]):
+            pieces.append(path[j : j + 1])
+            k = j
+            continue
+        while not usable[j]:
+            j += 1  # the goal is usable, so this stops
+        left = deadline - time.perf_counter()
+        if left <= 0.0:
+            return None
+        detour = _detour(problem, backend, continuous, path[k], path[j], left, k)
+        if detour is None:
+            return None
+        log.debug("vertices %d..%d replanned with continuous checks: %d states", k, j, len(detour))
+        pieces.append(detour[1:])
+        k = j
+    return np.vstack(pieces)
+
+
+def _detour(
+    problem: PlanningProblem,
+    backend: Backend,
+    continuous: GroupSpace,
+    a: np.ndarray,
+    b: np.ndarray,
+    time_limit: float,
+    salt: int,
+) -> np.ndarray | None:
+    """A path from ``a`` to ``b`` planned in ``continuous`` (continuous motion checks) with
+    exactly those ends, or None."""
+    seed = problem.seed + salt + 1
+    sub = backend(
+        continuous,
+        a,
+        [b],
+        name=problem.planner,
+        time_limit=time_limit,
+        seed=seed,
+        rng=np.random.default_rng(seed),
+        options=dict(problem.options),
+        mode="first",
+    )
+    if sub.status is not PlanStatus.EXACT or sub.path is None or len(sub.path) < 2:
+        return None
+    detour = np.array(sub.path, dtype=float)
+    # exactly the ends; an end that moved makes its edge worth a new check
+    if not np.array_equal(detour[0], a):
+        detour[0] = a
+        if not continuous.motion_free(a, detour[1]):
+            return None
+    if not np.array_equal(detour[-1], b):
+        if _same_state(continuous, detour[-1], b):
+            detour[-1] = b
+            ok = continuous.motion_free(detour[-2], b)
+        else:
+            ok = continuous.motion_free(detour[-1], b)
+            detour = np.vstack([detour, b])
+        if not ok:
+            return None
+    return detour
+
+
+def _same_state(space: GroupSpace, x: np.ndarray, y: np.ndarray) -> bool:
+    """Whether two group vectors are the same state up to the goal threshold (1e-9)."""
+    return space.metric.distance(x, y) <= 1e-9
 
 
 def _attempt(

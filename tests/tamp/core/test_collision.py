@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tamp.core import collision_kernels as kernels
 from tamp.core.collision import CollisionChecker, checker_for
 from tamp.core.kinematics import attach_object, frame_pose
 from tamp.core.robot_model import RobotModel
@@ -135,6 +136,84 @@ def test_motion_through_a_thin_obstacle_is_caught(panda: RobotModel) -> None:
     assert result.pair is not None and "plate" in result.pair
     ordered = checker.check_motion(q0, q1, ordered=True)
     assert 0.2 < ordered.last_valid < 0.5
+
+
+def _dense_free(checker: CollisionChecker, q0: np.ndarray, q1: np.ndarray) -> bool:
+    """Exact (coal) check of every state of the motion, no robot point moving over 2 mm."""
+    return all(checker.is_valid_exact(q) for q in checker.motion_states(q0, q1, resolution=0.002))
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_motions_called_free_are_free_under_a_dense_exact_check(
+    panda: RobotModel, clutter: Scene, continuous: bool
+) -> None:
+    """Among random motions between free states in clutter, with folded arms that bring links
+    near each other, every motion the checker calls free is free at every 2 mm state (the
+    discrete check may only miss contacts thinner than its 1 cm grid, which this scene
+    lacks); and some motions are called colliding, so the check is not vacuous."""
+    checker = CollisionChecker(panda, clutter, continuous=continuous)
+    rng = np.random.default_rng(5)
+    free = colliding = 0
+    while free + colliding < 120:
+        q0 = panda.sample_q(rng)
+        if rng.random() < 0.5:  # fold the elbow and wrist: self-collision territory
+            q0[3] = rng.uniform(-3.0, -2.4)
+            q0[5] = rng.uniform(2.8, 3.7)
+        q1 = q0 + rng.normal(0.0, 0.4, panda.nq)
+        q1 = np.clip(q1, panda.lower, panda.upper)
+        if not (checker.is_valid_exact(q0) and checker.is_valid_exact(q1)):
+            continue
+        if checker.motion_is_free(q0, q1, 0.01):
+            free += 1
+            assert _dense_free(checker, q0, q1), (q0, q1)
+        else:
+            colliding += 1
+    assert free > 20 and colliding > 10
+
+
+def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene) -> None:
+    """Conservative advancement's premise: between any two states of a motion, the distance
+    of two points on the two bodies of a checked pair (or of a body point and a fixed world
+    point) changes by at most that pair's travel bound times the fraction of the motion
+    between them. Points are sampled on the bodies' bounding-sphere surfaces."""
+    checker = CollisionChecker(panda, clutter)
+    model = kernels._unpack(checker._F, checker._I)
+    rng = np.random.default_rng(3)
+    n_bodies = len(checker._b_joint)
+    local = []  # per body, points (n, 3) in its joint frame
+    for b in range(n_bodies):
+        rows = checker._outer[checker._b_outer[b] : checker._b_outer[b + 1]]
+        u = rng.normal(size=(len(rows), 8, 3))
+        u /= np.linalg.norm(u, axis=2, keepdims=True)
+        local.append((rows[:, None, :3] + rows[:, None, 3:] * u).reshape(-1, 3))
+
+    def world(q: np.ndarray) -> list[np.ndarray]:
+        T = np.empty((panda.nq, 4, 4))
+        kernels.joint_poses(q, *model[:4], T)
+        return [
+            pts
+            if checker._b_joint[b] < 0
+            else pts @ T[checker._b_joint[b], :3, :3].T + T[checker._b_joint[b], :3, 3]
+            for b, pts in enumerate(local)
+        ]
+
+    rates = np.zeros(len(checker._p_a))
+    for _ in range(25):
+        q0 = panda.sample_q(rng)
+        q1 = np.clip(q0 + rng.normal(0.0, 0.6, panda.nq), panda.lower, panda.upper)
+        kernels.motion_rates(q0, q1, checker._levers, model, rates)
+        t1, t2 = np.sort(rng.random(2))
+        P1, P2 = world(q0 + t1 * (q1 - q0)), world(q0 + t2 * (q1 - q0))
+        for p, (a, b, kind) in enumerate(
+            zip(checker._p_a, checker._p_b, checker._p_kind, strict=True)
+        ):
+            if kind == 0:  # a world obstacle: the body's points move at most the bound
+                change = np.linalg.norm(P2[a] - P1[a], axis=1).max()
+            else:
+                d1 = np.linalg.norm(P1[a][:, None] - P1[b][None], axis=2)
+                d2 = np.linalg.norm(P2[a][:, None] - P2[b][None], axis=2)
+                change = np.abs(d2 - d1).max()
+            assert change <= rates[p] * (t2 - t1) + 1e-9, checker.pair_names[p]
 
 
 def test_motion_resolution_bounds_workspace_steps(panda: RobotModel) -> None:
