@@ -593,6 +593,10 @@ class CollisionChecker:
         self._extent_limits[self._prismatic] = self._extents[self._prismatic] + 1e-12
         self._levers = self._body_levers(body_joint, body_spheres)
         self._motion_scratch: tuple | None = None
+        #: Whether the last motion the fast path called free was proven free continuously, at
+        #: every point (always so for a continuous check; for a discrete one when the
+        #: clearances of its checked states happen to cover the whole motion).
+        self.last_motion_proven = False
         self._one_status = np.zeros(1, dtype=np.int64)
         self._one_undecided = np.zeros((1, len(self._p_a)), dtype=np.bool_)
 
@@ -861,6 +865,7 @@ class CollisionChecker:
                 ctrl, tcur, undecided, out,
             )  # fmt: skip
         self.stats.state_checks += int(ctrl[3])
+        self.last_motion_proven = bool(ctrl[7])
         return -1.0, int(ctrl[3]), q1, 1.0
 
     def _levers_for(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:

@@ -163,11 +163,11 @@ def _unpack(F, I):
 
 @nb.njit(**_JIT)
 def joint_poses(q, j_parent, j_place, j_axis, j_kind, out):
-    """World poses (J, 4, 4) of every joint frame at ``q`` into ``out`` (no allocation)."""
+    """World poses (J, 4, 4) of every joint frame at ``q`` into ``out`` (no allocation; every
+    element indexed, no row slices, which cost reference counting in numba)."""
     n = j_parent.shape[0]
     for j in range(n):
         # local = j_place[j] @ M(q_j): M is exp(axis * q) for revolute, a translation for prismatic
-        P = j_place[j]
         x = j_axis[j, 0]
         y = j_axis[j, 1]
         z = j_axis[j, 2]
@@ -193,30 +193,25 @@ def joint_poses(q, j_parent, j_place, j_axis, j_kind, out):
             tx = x * q[j]
             ty = y * q[j]
             tz = z * q[j]
-        p = j_parent[j]
         for r in range(3):
             # row r of local = P[r] @ [M | t]
-            l0 = P[r, 0] * m00 + P[r, 1] * m10 + P[r, 2] * m20
-            l1 = P[r, 0] * m01 + P[r, 1] * m11 + P[r, 2] * m21
-            l2 = P[r, 0] * m02 + P[r, 1] * m12 + P[r, 2] * m22
-            l3 = P[r, 0] * tx + P[r, 1] * ty + P[r, 2] * tz + P[r, 3]
-            out[j, r, 0] = l0  # the local transform; composed with the parent's below
-            out[j, r, 1] = l1
-            out[j, r, 2] = l2
-            out[j, r, 3] = l3
-        if p >= 0:
-            A = out[p]
-            L = out[j]
-            a00, a01, a02 = L[0, 0], L[0, 1], L[0, 2]
-            a10, a11, a12 = L[1, 0], L[1, 1], L[1, 2]
-            a20, a21, a22 = L[2, 0], L[2, 1], L[2, 2]
-            t0, t1, t2 = L[0, 3], L[1, 3], L[2, 3]
+            P0, P1, P2 = j_place[j, r, 0], j_place[j, r, 1], j_place[j, r, 2]
+            out[j, r, 0] = P0 * m00 + P1 * m10 + P2 * m20
+            out[j, r, 1] = P0 * m01 + P1 * m11 + P2 * m21
+            out[j, r, 2] = P0 * m02 + P1 * m12 + P2 * m22
+            out[j, r, 3] = P0 * tx + P1 * ty + P2 * tz + j_place[j, r, 3]
+        p = j_parent[j]
+        if p >= 0:  # composed with the parent's world pose
+            a00, a01, a02 = out[j, 0, 0], out[j, 0, 1], out[j, 0, 2]
+            a10, a11, a12 = out[j, 1, 0], out[j, 1, 1], out[j, 1, 2]
+            a20, a21, a22 = out[j, 2, 0], out[j, 2, 1], out[j, 2, 2]
+            t0, t1, t2 = out[j, 0, 3], out[j, 1, 3], out[j, 2, 3]
             for r in range(3):
-                A0, A1, A2, A3 = A[r, 0], A[r, 1], A[r, 2], A[r, 3]
-                L[r, 0] = A0 * a00 + A1 * a10 + A2 * a20
-                L[r, 1] = A0 * a01 + A1 * a11 + A2 * a21
-                L[r, 2] = A0 * a02 + A1 * a12 + A2 * a22
-                L[r, 3] = A0 * t0 + A1 * t1 + A2 * t2 + A3
+                A0, A1, A2, A3 = out[p, r, 0], out[p, r, 1], out[p, r, 2], out[p, r, 3]
+                out[j, r, 0] = A0 * a00 + A1 * a10 + A2 * a20
+                out[j, r, 1] = A0 * a01 + A1 * a11 + A2 * a21
+                out[j, r, 2] = A0 * a02 + A1 * a12 + A2 * a22
+                out[j, r, 3] = A0 * t0 + A1 * t1 + A2 * t2 + A3
         out[j, 3, 0] = 0.0
         out[j, 3, 1] = 0.0
         out[j, 3, 2] = 0.0
@@ -227,24 +222,25 @@ def joint_poses(q, j_parent, j_place, j_axis, j_kind, out):
 def _to_world_rows(T, joint, rows, start, stop, out):
     """World centres of ``rows[start:stop]`` (fixed in joint ``joint``) into ``out``."""
     for k in range(start, stop):
-        c = rows[k]
+        cx, cy, cz = rows[k, 0], rows[k, 1], rows[k, 2]
         if joint < 0:
-            out[k, 0], out[k, 1], out[k, 2] = c[0], c[1], c[2]
+            out[k, 0], out[k, 1], out[k, 2] = cx, cy, cz
         else:
-            R = T[joint]
-            out[k, 0] = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
-            out[k, 1] = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
-            out[k, 2] = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
+            j = joint
+            out[k, 0] = T[j, 0, 0] * cx + T[j, 0, 1] * cy + T[j, 0, 2] * cz + T[j, 0, 3]
+            out[k, 1] = T[j, 1, 0] * cx + T[j, 1, 1] * cy + T[j, 1, 2] * cz + T[j, 1, 3]
+            out[k, 2] = T[j, 2, 0] * cx + T[j, 2, 1] * cy + T[j, 2, 2] * cz + T[j, 2, 3]
 
 
 @nb.njit(**_INLINE)
-def _point_obstacle(p, o, o_kind, o_X_OW, o_param, o_planes, planes):
-    """Distance from world point ``p`` to obstacle ``o`` (0 inside); for convex obstacles a
-    lower bound (the largest facet-plane distance, negative inside)."""
-    X = o_X_OW[o]
-    x = X[0, 0] * p[0] + X[0, 1] * p[1] + X[0, 2] * p[2] + X[0, 3]
-    y = X[1, 0] * p[0] + X[1, 1] * p[1] + X[1, 2] * p[2] + X[1, 3]
-    z = X[2, 0] * p[0] + X[2, 1] * p[1] + X[2, 2] * p[2] + X[2, 3]
+def _point_obstacle(P, i, o, o_kind, o_X_OW, o_param, o_planes, planes):
+    """Distance from world point ``P[i]`` to obstacle ``o`` (0 inside); for convex obstacles a
+    lower bound (the largest facet-plane distance, negative inside). Rows are indexed, not
+    sliced: a slice in the hot loops costs reference counting that numba cannot remove."""
+    px, py, pz = P[i, 0], P[i, 1], P[i, 2]
+    x = o_X_OW[o, 0, 0] * px + o_X_OW[o, 0, 1] * py + o_X_OW[o, 0, 2] * pz + o_X_OW[o, 0, 3]
+    y = o_X_OW[o, 1, 0] * px + o_X_OW[o, 1, 1] * py + o_X_OW[o, 1, 2] * pz + o_X_OW[o, 1, 3]
+    z = o_X_OW[o, 2, 0] * px + o_X_OW[o, 2, 1] * py + o_X_OW[o, 2, 2] * pz + o_X_OW[o, 2, 3]
     kind = o_kind[o]
     if kind == 0:
         dx = max(abs(x) - o_param[o, 0], 0.0)
@@ -266,10 +262,11 @@ def _point_obstacle(p, o, o_kind, o_X_OW, o_param, o_planes, planes):
 
 
 @nb.njit(**_INLINE)
-def _dist3(a, b):
-    dx = a[0] - b[0]
-    dy = a[1] - b[1]
-    dz = a[2] - b[2]
+def _dist3(A, i, B, j):
+    """Distance between the points ``A[i]`` and ``B[j]`` (rows indexed, not sliced)."""
+    dx = A[i, 0] - B[j, 0]
+    dy = A[i, 1] - B[j, 1]
+    dz = A[i, 2] - B[j, 2]
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
@@ -277,10 +274,14 @@ _FAR = 1e9
 _REFINE = 8  # at most this many pairs refined for a state's clearance
 
 
+# The helpers below take the arrays they read one by one: unpacking the model tuple in a
+# function that runs per pair costs numba a reference count on every one of its 21 arrays
+# (measured: 0.8 us per call against 0.1 us with the arrays passed directly).
+
+
 @nb.njit(**_INLINE)
-def _centres(T, b, level, model, outer_w, inner_w):
+def _centres(T, b, level, b_joint, b_outer, outer, b_inner, inner, outer_w, inner_w):
     """Make sure the world centres of body ``b``'s coarse and inner spheres are known."""
-    b_joint, b_outer, outer, b_inner, inner = model[4], model[6], model[7], model[10], model[11]
     if level[b] < 1:
         _to_world_rows(T, b_joint[b], outer, b_outer[b], b_outer[b + 1], outer_w)
         _to_world_rows(T, b_joint[b], inner, b_inner[b], b_inner[b + 1], inner_w)
@@ -288,37 +289,35 @@ def _centres(T, b, level, model, outer_w, inner_w):
 
 
 @nb.njit(**_INLINE)
-def _fine_centres(T, b, k, stamp, fine_at, model, fine_w):
+def _fine_centres(T, b, k, stamp, fine_at, b_joint, o_child, fine, fine_w):
     """Make sure the world centres of the fine spheres of coarse sphere ``k`` (of body ``b``)
     are known in this state (``stamp`` counts states; ``fine_at[k]`` when they were made)."""
     if fine_at[k] != stamp:
-        b_joint, o_child, fine = model[4], model[8], model[9]
         _to_world_rows(T, b_joint[b], fine, o_child[k], o_child[k + 1], fine_w)
         fine_at[k] = stamp
 
 
 @nb.njit(**_JIT)
-def _pair_lower(p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at):
-    """A lower bound (m) on the distance of pair ``p`` from the outer spheres, refined with the
-    fine spheres wherever a coarse sphere touches; <= 0 when the fine spheres touch. For a self
-    pair this is the full gap between the two bodies."""
-    (
-        j_parent, j_place, j_axis, j_kind, b_joint, b_bound, b_outer, outer, o_child, fine,
-        b_inner, inner, o_kind, o_X_OW, o_param, o_bound, o_planes, planes, p_a, p_b, p_kind,
-    ) = model  # fmt: skip
-    a = p_a[p]
-    other = p_b[p]
-    _centres(T, a, level, model, outer_w, inner_w)
+def _pair_lower(
+    a, other, kind, padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w, bound_w,
+    b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner,
+    o_kind, o_X_OW, o_param, o_planes, planes,
+):  # fmt: skip
+    """A lower bound (m) on the distance between body ``a`` and ``other`` (an obstacle for
+    ``kind`` 0, a body for 1) from the outer spheres, refined with the fine spheres wherever a
+    coarse sphere touches; <= 0 when the fine spheres touch. For a self pair this is the full
+    gap between the two bodies."""
+    _centres(T, a, level, b_joint, b_outer, outer, b_inner, inner, outer_w, inner_w)
     lower = _FAR
-    if p_kind[p] == 0:
+    if kind == 0:
         for k in range(b_outer[a], b_outer[a + 1]):
-            d = _point_obstacle(outer_w[k], other, o_kind, o_X_OW, o_param, o_planes, planes)
+            d = _point_obstacle(outer_w, k, other, o_kind, o_X_OW, o_param, o_planes, planes)
             d -= outer[k, 3] + padding
             if d <= 0.0:
-                _fine_centres(T, a, k, stamp, fine_at, model, fine_w)
+                _fine_centres(T, a, k, stamp, fine_at, b_joint, o_child, fine, fine_w)
                 d = _FAR
                 for f in range(o_child[k], o_child[k + 1]):
-                    e = _point_obstacle(fine_w[f], other, o_kind, o_X_OW, o_param, o_planes, planes)
+                    e = _point_obstacle(fine_w, f, other, o_kind, o_X_OW, o_param, o_planes, planes)
                     e -= fine[f, 3] + padding
                     if e < d:
                         d = e
@@ -327,20 +326,20 @@ def _pair_lower(p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, 
                 if lower <= 0.0:
                     return lower
         return lower
-    _centres(T, other, level, model, outer_w, inner_w)
+    _centres(T, other, level, b_joint, b_outer, outer, b_inner, inner, outer_w, inner_w)
     for k in range(b_outer[a], b_outer[a + 1]):
-        reach = _dist3(outer_w[k], bound_w[other]) - outer[k, 3] - b_bound[other, 3]
+        reach = _dist3(outer_w, k, bound_w, other) - outer[k, 3] - b_bound[other, 3]
         if reach - padding >= lower:
             continue
         for m in range(b_outer[other], b_outer[other + 1]):
-            d = _dist3(outer_w[k], outer_w[m]) - outer[k, 3] - outer[m, 3] - padding
+            d = _dist3(outer_w, k, outer_w, m) - outer[k, 3] - outer[m, 3] - padding
             if d <= 0.0:
-                _fine_centres(T, a, k, stamp, fine_at, model, fine_w)
-                _fine_centres(T, other, m, stamp, fine_at, model, fine_w)
+                _fine_centres(T, a, k, stamp, fine_at, b_joint, o_child, fine, fine_w)
+                _fine_centres(T, other, m, stamp, fine_at, b_joint, o_child, fine, fine_w)
                 d = _FAR
                 for f in range(o_child[k], o_child[k + 1]):
                     for g in range(o_child[m], o_child[m + 1]):
-                        e = _dist3(fine_w[f], fine_w[g]) - fine[f, 3] - fine[g, 3] - padding
+                        e = _dist3(fine_w, f, fine_w, g) - fine[f, 3] - fine[g, 3] - padding
                         if e < d:
                             d = e
             if d < lower:
@@ -351,23 +350,17 @@ def _pair_lower(p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, 
 
 
 @nb.njit(**_INLINE)
-def _inner_hit(p, model, inner_w):
-    """Whether an inner sphere of pair ``p`` proves a collision (centres already computed)."""
-    (
-        j_parent, j_place, j_axis, j_kind, b_joint, b_bound, b_outer, outer, o_child, fine,
-        b_inner, inner, o_kind, o_X_OW, o_param, o_bound, o_planes, planes, p_a, p_b, p_kind,
-    ) = model  # fmt: skip
-    a = p_a[p]
-    other = p_b[p]
-    if p_kind[p] == 0:
+def _inner_hit(a, other, kind, b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes, inner_w):
+    """Whether an inner sphere of the pair proves a collision (centres already computed)."""
+    if kind == 0:
         for k in range(b_inner[a], b_inner[a + 1]):
-            d = _point_obstacle(inner_w[k], other, o_kind, o_X_OW, o_param, o_planes, planes)
+            d = _point_obstacle(inner_w, k, other, o_kind, o_X_OW, o_param, o_planes, planes)
             if (o_kind[other] == 3 and d <= 0.0) or (o_kind[other] != 3 and d <= inner[k, 3]):
                 return True
         return False
     for k in range(b_inner[a], b_inner[a + 1]):
         for m in range(b_inner[other], b_inner[other + 1]):
-            if _dist3(inner_w[k], inner_w[m]) <= inner[k, 3] + inner[m, 3]:
+            if _dist3(inner_w, k, inner_w, m) <= inner[k, 3] + inner[m, 3]:
                 return True
     return False
 
@@ -416,15 +409,8 @@ def evaluate_state(
     n_bodies = b_joint.shape[0]
     for b in range(n_bodies):
         level[b] = 0
-        j = b_joint[b]
-        c = b_bound[b]
-        if j < 0:
-            bound_w[b, 0], bound_w[b, 1], bound_w[b, 2] = c[0], c[1], c[2]
-        else:
-            R = T[j]
-            bound_w[b, 0] = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
-            bound_w[b, 1] = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
-            bound_w[b, 2] = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
+    for b in range(n_bodies):
+        _to_world_rows(T, b_joint[b], b_bound, b, b + 1, bound_w)
     status = FREE
     n_pairs = p_a.shape[0]
     best_t = 1.0  # the smallest clearance fraction so far
@@ -433,14 +419,14 @@ def evaluate_state(
         a = p_a[p]
         other = p_b[p]
         if p_kind[p] == 1:
-            gap = _dist3(bound_w[a], bound_w[other]) - b_bound[a, 3] - b_bound[other, 3]
+            gap = _dist3(bound_w, a, bound_w, other) - b_bound[a, 3] - b_bound[other, 3]
             gap -= padding
         else:
             # the body's bounding sphere against the exact obstacle (much tighter than two
             # bounding spheres for a wall or a table)
-            gap = _dist3(bound_w[a], o_bound[other]) - b_bound[a, 3] - o_bound[other, 3]
+            gap = _dist3(bound_w, a, o_bound, other) - b_bound[a, 3] - o_bound[other, 3]
             if gap <= 0.0:
-                gap = _point_obstacle(bound_w[a], other, o_kind, o_X_OW, o_param, o_planes, planes)
+                gap = _point_obstacle(bound_w, a, other, o_kind, o_X_OW, o_param, o_planes, planes)
                 gap -= b_bound[a, 3]
             gap -= padding
         rate = rates[p]
@@ -450,14 +436,18 @@ def evaluate_state(
             best_t = min(best_t, t_pair[p])
             continue
         lower = _pair_lower(
-            p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at
-        )
+            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w,
+            bound_w, b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner, o_kind,
+            o_X_OW, o_param, o_planes, planes,
+        )  # fmt: skip
         if lower > 0.0:
             refined[p] = True
             t_pair[p] = lower / rate if rate > 0.0 else _FAR
             best_t = min(best_t, t_pair[p])
             continue
-        if _inner_hit(p, model, inner_w):
+        if _inner_hit(
+            a, other, p_kind[p], b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes, inner_w
+        ):
             return COLLIDING, 0.0
         if use_exact:  # the exact shapes, by compiled GJK
             # a bound past what would change the answer is not worth iterating for
@@ -500,14 +490,18 @@ def evaluate_state(
             n_top += 1
     for r in range(n_top):
         p = top_p[r]
+        a = p_a[p]
+        other = p_b[p]
         if top_t[r] >= best:
             break  # this and every later candidate is already no smaller than the bound
         if r == _REFINE:  # every earlier candidate was refined
             best = top_t[r]  # not refined: its bounding-sphere gap is the bound
             break
         lower = _pair_lower(
-            p, model, padding, T, level, outer_w, fine_w, inner_w, bound_w, stamp, fine_at
-        )
+            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w,
+            bound_w, b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner, o_kind,
+            o_X_OW, o_param, o_planes, planes,
+        )  # fmt: skip
         rate = rates[p]
         t = max(lower, 0.0) / rate if rate > 0.0 else _FAR
         if t < best:
@@ -571,7 +565,7 @@ MOTION_UNDECIDABLE = 3  # the proof needs more states than the scratch holds: co
 MOTION_BAD_INPUT = 4
 
 # ctrl fields of the resumable motion check
-_NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS = 0, 1, 2, 3, 4, 5, 6
+_NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS, _PROVEN = 0, 1, 2, 3, 4, 5, 6, 7
 _PHASE_START, _PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = 0, 1, 2, 3
 
 
@@ -591,6 +585,7 @@ def motion_start(steps, ordered, found, queue, ctrl, tcur, continuous=True):
     ctrl[_TAIL] = 1
     ctrl[_CHECKED] = 0
     ctrl[_N_IVALS] = 0
+    ctrl[_PROVEN] = 0
     # the start state is assumed free; a continuous proof needs its clearance all the same
     if ordered:
         ctrl[_PHASE] = _PHASE_ORDERED
@@ -680,7 +675,9 @@ def check_motion_ca(
       stretches are skipped), then the midpoints of whatever stretches are still unproven;
     - ordered: from the start onwards, each state proving the stretch up to the next one.
 
-    Returns ``(code, t)``: MOTION_FREE; MOTION_COLLIDING at fraction t; MOTION_NEED_EXACT when
+    Returns ``(code, t)``: MOTION_FREE (``ctrl[7]`` then says whether the motion is proven free
+    continuously: always in a continuous check, and in a discrete one when the proven stretches
+    happen to cover it); MOTION_COLLIDING at fraction t; MOTION_NEED_EXACT when
     the spheres cannot decide the state at t: its undecided pairs are in ``undecided`` and
     ``out[0]`` holds the fraction the other pairs allow -- the caller checks those pairs
     exactly, calls :func:`motion_record` with what the exact distances prove, and calls again
@@ -706,6 +703,9 @@ def check_motion_ca(
             ctrl[_NEXT_K] = -1
             if k < 0:
                 if ctrl[_CONTINUOUS] == 0:
+                    # every grid state is free; the motion is proven free continuously too
+                    # when the stretches their clearances prove happen to cover all of it
+                    ctrl[_PROVEN] = 1 if _first_gap(ivals, ctrl[_N_IVALS]) < 0.0 else 0
                     return MOTION_FREE, -1.0
                 ctrl[_PHASE] = _PHASE_GAPS
                 continue
@@ -713,10 +713,13 @@ def check_motion_ca(
         elif phase == _PHASE_GAPS:
             t = _first_gap(ivals, ctrl[_N_IVALS])
             if t < 0.0:
+                ctrl[_PROVEN] = 1
                 return MOTION_FREE, -1.0
         else:  # ordered
             t = tcur[0]
             if t >= 1.0:
+                # the walk went from stretch to stretch, or (discrete) from grid state on
+                ctrl[_PROVEN] = 1 if _first_gap(ivals, ctrl[_N_IVALS]) < 0.0 else 0
                 return MOTION_FREE, -1.0
             if ctrl[_CONTINUOUS] == 0:  # discrete: the next grid state at or after t
                 t = min(1.0, math.ceil(t * steps - 1e-12) / steps)
@@ -828,6 +831,13 @@ def motion_rates(q0, q1, levers, model, rates):
             j = j_parent[j]
         rates[p] = rate
     return top
+
+
+@nb.njit(**_JIT)
+def pair_travel(q0, q1, levers, F, I, rates):
+    """:func:`motion_rates` on the packed model ``F``, ``I``: per-pair travel bounds (P,) into
+    ``rates`` for the motion ``q0 -> q1``; returns the largest travel of any body point (m)."""
+    return motion_rates(q0, q1, levers, _unpack(F, I), rates)
 
 
 @nb.njit(**_JIT)

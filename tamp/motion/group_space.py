@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import enum
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -17,6 +17,12 @@ from tamp.core.collision import CollisionChecker
 from tamp.motion.metrics import Metric
 
 __all__ = ["BackendResult", "GroupSpace", "PlanStatus"]
+
+
+def edge_key(qa: np.ndarray, qb: np.ndarray) -> bytes:
+    """A key of the motion between full joint vectors ``qa`` and ``qb``, either way round."""
+    a, b = qa.tobytes(), qb.tobytes()
+    return a + b if a <= b else b + a
 
 
 class PlanStatus(enum.Enum):
@@ -39,6 +45,10 @@ class GroupSpace:
 
     Planners see group vectors ``x`` (dim = number of group joints); :meth:`full` turns one into
     the full joint vector, with the other joints from ``base``.
+
+    ``proven`` keeps the edges (pairs of full joint vectors, as bytes) that a motion check has
+    already proven free continuously, so that :meth:`certify` does not check them again; spaces
+    made from this one by :func:`dataclasses.replace` share it.
     """
 
     checker: CollisionChecker
@@ -49,6 +59,7 @@ class GroupSpace:
     metric: Metric
     resolution: float
     continuous: bool = False
+    proven: set[bytes] = field(default_factory=set, repr=False, compare=False)
 
     @property
     def dim(self) -> int:
@@ -68,16 +79,26 @@ class GroupSpace:
 
     def motion_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Is the straight motion from ``xa`` (assumed free) to ``xb`` free?"""
-        return self.checker.motion_is_free(
-            self.full(xa), self.full(xb), self.resolution, self.continuous
-        )
+        return self.motion_free_full(self.full(xa), self.full(xb), self.continuous)
+
+    def motion_free_full(self, qa: np.ndarray, qb: np.ndarray, continuous: bool) -> bool:
+        """:meth:`motion_free` for full joint vectors (contiguous floats), recording a motion
+        proven free continuously in :attr:`proven`."""
+        free = self.checker.motion_is_free(qa, qb, self.resolution, continuous)
+        if free and self.checker.last_motion_proven:
+            self.proven.add(edge_key(qa, qb))
+        return free
 
     def certify(self, path: np.ndarray) -> bool:
-        """Whether every edge of ``path`` (group vectors) is free continuously."""
-        return all(
-            self.checker.motion_is_free(self.full(a), self.full(b), self.resolution, True)
-            for a, b in itertools.pairwise(path)
-        )
+        """Whether every edge of ``path`` (group vectors) is free continuously (edges proven
+        so before are not checked again)."""
+        for a, b in itertools.pairwise(path):
+            qa, qb = self.full(a), self.full(b)
+            if edge_key(qa, qb) in self.proven:
+                continue
+            if not self.motion_free_full(qa, qb, True):
+                return False
+        return True
 
     def sample(self, rng: np.random.Generator) -> np.ndarray:
         """Uniform random group vector within the limits."""

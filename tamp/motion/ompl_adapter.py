@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from tamp.errors import InputError
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
+from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus, edge_key
 from tamp.motion.metrics import make_metric
 
 __all__ = ["PLANNER_NAMES", "OmplSpace", "planner_options", "simplify_path", "solve"]
@@ -152,6 +152,7 @@ class OmplSpace:
         indices = space.indices
         resolution, continuous = space.resolution, space.continuous
         q_a, q_b = space.base.copy(), space.base.copy()
+        proven = space.proven
 
         def fill(q: np.ndarray, state) -> np.ndarray:
             for i in range(dim):
@@ -167,7 +168,10 @@ class OmplSpace:
             """Checks a whole edge in one compiled call, at the problem's workspace resolution."""
 
             def checkMotion(self, s1, s2, *rest):
-                return checker.motion_is_free(fill(q_a, s1), fill(q_b, s2), resolution, continuous)
+                free = checker.motion_is_free(fill(q_a, s1), fill(q_b, s2), resolution, continuous)
+                if free and checker.last_motion_proven:  # certification need not check it again
+                    proven.add(edge_key(q_a, q_b))
+                return free
 
         self._motion_validator = _Motion(self.si)
         self.si.setMotionValidator(self._motion_validator)

@@ -177,7 +177,6 @@ def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene
     point) changes by at most that pair's travel bound times the fraction of the motion
     between them. Points are sampled on the bodies' bounding-sphere surfaces."""
     checker = CollisionChecker(panda, clutter)
-    model = kernels._unpack(checker._F, checker._I)
     rng = np.random.default_rng(3)
     n_bodies = len(checker._b_joint)
     local = []  # per body, points (n, 3) in its joint frame
@@ -189,7 +188,9 @@ def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene
 
     def world(q: np.ndarray) -> list[np.ndarray]:
         T = np.empty((panda.nq, 4, 4))
-        kernels.joint_poses(q, *model[:4], T)
+        kernels.joint_poses(
+            q, checker._j_parent, checker._j_place, checker._j_axis, checker._j_kind, T
+        )
         return [
             pts
             if checker._b_joint[b] < 0
@@ -201,7 +202,7 @@ def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene
     for _ in range(25):
         q0 = panda.sample_q(rng)
         q1 = np.clip(q0 + rng.normal(0.0, 0.6, panda.nq), panda.lower, panda.upper)
-        kernels.motion_rates(q0, q1, checker._levers, model, rates)
+        kernels.pair_travel(q0, q1, checker._levers, checker._F, checker._I, rates)
         t1, t2 = np.sort(rng.random(2))
         P1, P2 = world(q0 + t1 * (q1 - q0)), world(q0 + t2 * (q1 - q0))
         for p, (a, b, kind) in enumerate(
