@@ -9,10 +9,12 @@ spaced so that no robot point moves more than 5 mm between them.
 
 Figures per set and over all (the last line with ``--json`` is one JSON object):
 ``problems``, ``valid_problems`` (start and goal collision-free), ``solved``, ``path_valid``,
-``median_ms``, ``mean_ms``, ``p95_ms`` (planning time, with the final path's continuous
-certification but without simplification), ``simplify_median_ms``, ``certify_median_ms``,
-``certified``, ``length_median_before`` and ``length_median_after`` (joint-space path length in
-radians, before and after simplification).
+``median_ms``, ``mean_ms``, ``p95_ms`` (planning time to the first path, with the
+certification of that path when it is what plan() returns, but without simplification),
+``simplify_median_ms`` (shortening, whose changes are checked continuously, and the
+certification of the shortened path), ``total_median_ms`` (both: the time to the path a user
+gets), ``certify_median_ms``, ``certified``, ``length_median_before`` and
+``length_median_after`` (joint-space path length in radians, before and after simplification).
 """
 
 from __future__ import annotations
@@ -110,6 +112,7 @@ def dense_exact_check(checker: CollisionChecker, path: np.ndarray) -> bool:
 def _summary(rows: list[dict]) -> dict:
     times = np.array([r["ms"] for r in rows if r["solved"]])
     simplify = np.array([r["simplify_ms"] for r in rows if r["solved"]])
+    total = np.array([r["ms"] + r["simplify_ms"] for r in rows if r["solved"]])
     certify = np.array([r["certify_ms"] for r in rows if r["solved"]])
     before = [r["length_before"] for r in rows if r["solved"]]
     after = [r["length_after"] for r in rows if r["solved"]]
@@ -126,6 +129,7 @@ def _summary(rows: list[dict]) -> dict:
         "mean_ms": stat(times, np.mean),
         "p95_ms": stat(times, lambda v: np.percentile(v, 95)),
         "simplify_median_ms": stat(simplify, np.median),
+        "total_median_ms": stat(total, np.median),
         "certify_median_ms": stat(certify, np.median),
         "certified": sum(r["certified"] for r in rows if r["solved"]),
         "length_median_before": stat(before, np.median),

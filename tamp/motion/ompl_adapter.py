@@ -22,6 +22,7 @@ import logging
 import math
 import os
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -312,20 +313,39 @@ def solve(
     )
 
 
+def _shorten(simplifier, omp_path, time_limit: float) -> None:
+    """Vertex reduction and shortcuts until they stop paying or the time is spent: straight
+    edges between path states, which stay clear of obstacles more than B-spline smoothing's
+    curves do (those hug obstacles, where continuous checks are slow and often fail)."""
+    deadline = time.perf_counter() + time_limit
+    for _ in range(4):
+        before = omp_path.length()
+        simplifier.reduceVertices(omp_path)
+        simplifier.ropeShortcutPath(omp_path)
+        if omp_path.length() > before - 1e-6 * max(before, 1.0) or time.perf_counter() > deadline:
+            break
+    simplifier.collapseCloseVertices(omp_path)
+
+
 def simplify_path(space: GroupSpace, path: np.ndarray, time_limit: float, seed: int) -> np.ndarray:
-    """Shorten and smooth ``path`` (group vectors) with OMPL's PathSimplifier: vertex reduction,
-    shortcuts, collapsing close vertices, B-spline smoothing; every change is motion-checked by
-    our validator, and the result is checked continuously before it is returned. Returns the
-    new path, or the input when simplification fails or its result does not check."""
+    """Shorten ``path`` (group vectors) with OMPL's PathSimplifier: vertex reduction and rope
+    shortcuts while they pay, then collapsing close vertices. Every change is motion-checked
+    continuously by our validator (no B-spline smoothing: its curves hug obstacles, where
+    continuous checks are slow and often fail), and the edges kept from the input are checked
+    continuously before the result is returned. Returns the new path, or the input when the
+    result does not check; ``time_limit`` (s) bounds the shortening rounds.
+    """
     _ob, og, ou = _ompl()
     if space.metric.kind == "l1":  # OMPL shortens in L2; a shorter L2 path is fine under L1 too
         space = dataclasses.replace(space, metric=make_metric("l2", space.dim))
     with _OMPL_LOCK:
         ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
-        osp = OmplSpace(space)
+        # every change is checked continuously: smoothing pulls paths close to obstacles, and
+        # a discretely checked change would often fail the final certification, wasting it
+        osp = OmplSpace(dataclasses.replace(space, continuous=True))
         omp_path = osp.array_to_path(path)
         simplifier = og.PathSimplifier(osp.si)
-        ok = simplifier.simplify(omp_path, float(time_limit))
+        _shorten(simplifier, omp_path, float(time_limit))
         result = osp.path_to_array(omp_path)
     scale = max(1.0, float(np.abs(path).max()))
     if (
@@ -339,7 +359,7 @@ def simplify_path(space: GroupSpace, path: np.ndarray, time_limit: float, seed: 
     # every edge of the simplified path is checked again -- continuously, since smoothing
     # pulls paths close to obstacles -- before it replaces the input
     result[0], result[-1] = path[0], path[-1]
-    if not ok or not space.certify(result):
+    if not space.certify(result):
         log.debug("the simplified path does not check continuously; keeping the input path")
         return path
     return result

@@ -10,8 +10,10 @@ group, a time budget, a seed, the planner and its options), and the algorithm (a
 2. report an unusable start or goal as a status, naming the colliding pair;
 3. try the straight line to each goal; otherwise run the planner until it solves or the time
    budget is spent;
-4. simplify the path (OMPL's PathSimplifier: vertex reduction, shortcuts, B-spline smoothing;
-   every change collision-checked) and report the length before and after.
+4. simplify the path (OMPL's PathSimplifier: vertex reduction and shortcuts, every change
+   checked continuously) and report the length before and after;
+5. certify the path continuously, replacing a stretch that fails by a detour planned with
+   continuous checks.
 
 Paths are (M, nq) arrays of full joint vectors: the group's joints move, the others keep the
 start's values. Every edge of a returned path has been checked so that no robot point moves more
