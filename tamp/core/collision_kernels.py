@@ -389,6 +389,10 @@ def evaluate_state(
     gbs,
     top_t,
     top_p,
+    t_now,
+    cache_t,
+    cache_tau,
+    cache_ok,
 ):
     """Classify joint vector ``q``; returns ``(status, clearance)``.
 
@@ -398,8 +402,13 @@ def evaluate_state(
     at 1; otherwise 0.
 
     Pass 1 decides every pair whose bounding spheres overlap. Pass 2 (clearance only) takes the
-    bounding-sphere gaps of the other pairs as lower bounds and refines the few that bind. The
-    remaining arguments are scratch space.
+    bounding-sphere gaps of the other pairs as lower bounds and refines the few that bind.
+
+    Along one motion (``want_clearance``; ``q`` at fraction ``t_now``), a pair refined at an
+    earlier state stays proven free for ``cache_tau[p]`` around ``cache_t[p]`` (where
+    ``cache_ok[p]``): what is left of that stretch at ``t_now`` is a lower bound on its
+    clearance here, so the pair needs no sphere test while it lasts (pass 2 may still refine it
+    when it binds). The remaining arguments are scratch space.
     """
     (
         j_parent, j_place, j_axis, j_kind, b_joint, b_bound, b_outer, outer, o_child, fine,
@@ -430,10 +439,18 @@ def evaluate_state(
                 gap -= b_bound[a, 3]
             gap -= padding
         rate = rates[p]
+        cached = -1.0  # what is left here of a stretch proven at an earlier state
+        if want_clearance and cache_ok[p]:
+            cached = cache_tau[p] - abs(t_now - cache_t[p])
         if gap > 0.0:
             refined[p] = False
-            t_pair[p] = gap / rate if rate > 0.0 else _FAR
+            t_pair[p] = max(gap / rate if rate > 0.0 else _FAR, cached)
             best_t = min(best_t, t_pair[p])
+            continue
+        if cached > 0.0:  # free here; pass 2 refines it if it binds
+            refined[p] = False
+            t_pair[p] = cached
+            best_t = min(best_t, cached)
             continue
         lower = _pair_lower(
             a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w,
@@ -444,6 +461,10 @@ def evaluate_state(
             refined[p] = True
             t_pair[p] = lower / rate if rate > 0.0 else _FAR
             best_t = min(best_t, t_pair[p])
+            if want_clearance:
+                cache_ok[p] = True
+                cache_t[p] = t_now
+                cache_tau[p] = t_pair[p]
             continue
         if _inner_hit(
             a, other, p_kind[p], b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes, inner_w
@@ -458,6 +479,10 @@ def evaluate_state(
             refined[p] = True
             t_pair[p] = lower / rate if rate > 0.0 else _FAR
             best_t = min(best_t, t_pair[p])
+            if want_clearance:
+                cache_ok[p] = True
+                cache_t[p] = t_now
+                cache_tau[p] = t_pair[p]
             continue
         undecided[p] = True
         refined[p] = True
@@ -504,6 +529,10 @@ def evaluate_state(
         )  # fmt: skip
         rate = rates[p]
         t = max(lower, 0.0) / rate if rate > 0.0 else _FAR
+        cache_ok[p] = True
+        cache_t[p] = t_now
+        cache_tau[p] = t
+        t = max(t, top_t[r])  # both are lower bounds (the cached one may be the larger)
         if t < best:
             best = t
     clearance = best
@@ -528,6 +557,9 @@ def _scratch(model):
         np.zeros(8, dtype=np.bool_),
         np.empty(_REFINE + 1),
         np.empty(_REFINE + 1, dtype=np.int64),
+        np.empty(model[18].shape[0]),
+        np.empty(model[18].shape[0]),
+        np.zeros(model[18].shape[0], dtype=np.bool_),
     )
 
 
@@ -542,14 +574,15 @@ def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecide
     exact = _unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p) = _scratch(model)  # fmt: skip
+     top_p, cache_t, cache_tau, cache_ok) = _scratch(model)  # fmt: skip
     rates = np.zeros(model[18].shape[0])
     n = Q.shape[0]
     for i in range(n):
         s, _ = evaluate_state(
             Q[i], model, exact, use_exact, padding, rates, False, undecided[i], T, outer_w,
             fine_w, inner_w,
-            bound_w, level, t_pair, refined, i, fine_at, gfs, gbs, top_t, top_p,
+            bound_w, level, t_pair, refined, i, fine_at, gfs, gbs, top_t, top_p, 0.0, cache_t,
+            cache_tau, cache_ok,
         )  # fmt: skip
         status[i] = s
         if stop_at_collision and s == COLLIDING:
@@ -689,7 +722,7 @@ def check_motion_ca(
     exact = _unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p) = _scratch(model)  # fmt: skip
+     top_p, cache_t, cache_tau, cache_ok) = _scratch(model)  # fmt: skip
     q = np.empty(q0.shape[0])
     while True:
         phase = ctrl[_PHASE]
@@ -734,7 +767,7 @@ def check_motion_ca(
         status, c = evaluate_state(
             q, model, exact, use_exact, padding, rates, True, undecided, T, outer_w, fine_w,
             inner_w, bound_w, level, t_pair, refined, ctrl[_CHECKED], fine_at, gfs, gbs, top_t,
-            top_p,
+            top_p, t, cache_t, cache_tau, cache_ok,
         )  # fmt: skip
         if status == COLLIDING:
             return MOTION_COLLIDING, t
