@@ -3,6 +3,8 @@ separated shapes, and zero (or below) for intersecting ones."""
 
 from __future__ import annotations
 
+import zlib
+
 import coal
 import numpy as np
 import pytest
@@ -45,7 +47,8 @@ def _coal_polytope(vertices: np.ndarray):
 def test_lower_bound_matches_coal(hulls, other: str) -> None:
     """Over 600 random placements of a Panda link hull against another shape, the bound is
     within 1e-8 m of coal's distance when apart and at most 0 when they intersect."""
-    rng = np.random.default_rng(hash(other) % 2**32)
+    # a stable seed (str hashes change from one process to the next)
+    rng = np.random.default_rng(zlib.crc32(other.encode()))
     empty = np.zeros(0, dtype=np.int64)
     request = coal.DistanceRequest()
     request.gjk_tolerance = 1e-10
