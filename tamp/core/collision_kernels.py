@@ -86,6 +86,22 @@ _FLOAT_FIELDS = (
 )
 
 
+def _concat(
+    arrays: dict, header: list[int], int_fields, float_fields, float_lead: list[float]
+) -> tuple[np.ndarray, np.ndarray]:
+    """One contiguous float64 array (``float_lead``, then ``float_fields`` flattened) and one
+    int64 array (``header``, then ``int_fields`` flattened)."""
+    ints = np.concatenate(
+        [np.asarray(header, dtype=np.int64)]
+        + [np.asarray(arrays[k], dtype=np.int64).reshape(-1) for k in int_fields]
+    )
+    floats = np.concatenate(
+        [np.asarray(float_lead, dtype=np.float64)]
+        + [np.asarray(arrays[k], dtype=np.float64).reshape(-1) for k in float_fields]
+    )
+    return np.ascontiguousarray(floats), np.ascontiguousarray(ints)
+
+
 def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
     """Pack the filter arrays (keys as in the module docstring) into one float64 and one int64
     array, so that a kernel call passes 2 arrays instead of 21 (numba's per-argument dispatch
@@ -100,14 +116,7 @@ def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
         len(arrays["planes"]),
         len(arrays["p_a"]),
     ]
-    ints = np.concatenate(
-        [np.asarray(header, dtype=np.int64)]
-        + [np.asarray(arrays[k], dtype=np.int64).reshape(-1) for k in _INT_FIELDS]
-    )
-    floats = np.concatenate(
-        [np.asarray(arrays[k], dtype=np.float64).reshape(-1) for k in _FLOAT_FIELDS]
-    )
-    return np.ascontiguousarray(floats), np.ascontiguousarray(ints)
+    return _concat(arrays, header, _INT_FIELDS, _FLOAT_FIELDS, [])
 
 
 @nb.njit(**_JIT)
@@ -226,7 +235,7 @@ def _to_world_rows(T, joint, rows, start, stop, out):
         if joint < 0:
             out[k, 0], out[k, 1], out[k, 2] = cx, cy, cz
         else:
-            j = joint
+            j = joint  # (a short name for the lines below)
             out[k, 0] = T[j, 0, 0] * cx + T[j, 0, 1] * cy + T[j, 0, 2] * cz + T[j, 0, 3]
             out[k, 1] = T[j, 1, 0] * cx + T[j, 1, 1] * cy + T[j, 1, 2] * cz + T[j, 1, 3]
             out[k, 2] = T[j, 2, 0] * cx + T[j, 2, 1] * cy + T[j, 2, 2] * cz + T[j, 2, 3]
@@ -365,6 +374,14 @@ def _inner_hit(a, other, kind, b_inner, inner, o_kind, o_X_OW, o_param, o_planes
     return False
 
 
+@nb.njit(**_INLINE)
+def _remember(p, t, tau, cache_t, cache_tau, cache_ok):
+    """Record that pair ``p`` is proven free over ``[t - tau, t + tau]`` of this motion."""
+    cache_ok[p] = True
+    cache_t[p] = t
+    cache_tau[p] = tau
+
+
 @nb.njit(**_JIT)
 def evaluate_state(
     q,
@@ -418,7 +435,6 @@ def evaluate_state(
     n_bodies = b_joint.shape[0]
     for b in range(n_bodies):
         level[b] = 0
-    for b in range(n_bodies):
         _to_world_rows(T, b_joint[b], b_bound, b, b + 1, bound_w)
     status = FREE
     n_pairs = p_a.shape[0]
@@ -462,9 +478,7 @@ def evaluate_state(
             t_pair[p] = lower / rate if rate > 0.0 else _FAR
             best_t = min(best_t, t_pair[p])
             if want_clearance:
-                cache_ok[p] = True
-                cache_t[p] = t_now
-                cache_tau[p] = t_pair[p]
+                _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
             continue
         if _inner_hit(
             a, other, p_kind[p], b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes, inner_w
@@ -480,9 +494,7 @@ def evaluate_state(
             t_pair[p] = lower / rate if rate > 0.0 else _FAR
             best_t = min(best_t, t_pair[p])
             if want_clearance:
-                cache_ok[p] = True
-                cache_t[p] = t_now
-                cache_tau[p] = t_pair[p]
+                _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
             continue
         undecided[p] = True
         refined[p] = True
@@ -529,9 +541,7 @@ def evaluate_state(
         )  # fmt: skip
         rate = rates[p]
         t = max(lower, 0.0) / rate if rate > 0.0 else _FAR
-        cache_ok[p] = True
-        cache_t[p] = t_now
-        cache_tau[p] = t
+        _remember(p, t_now, t, cache_t, cache_tau, cache_ok)
         t = max(t, top_t[r])  # both are lower bounds (the cached one may be the larger)
         if t < best:
             best = t
@@ -949,15 +959,7 @@ def pack_exact(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
         len(arrays["oadj_start"]),
         len(arrays["oadj"]),
     ]
-    ints = np.concatenate(
-        [np.asarray(header, dtype=np.int64)]
-        + [np.asarray(arrays[k], dtype=np.int64).reshape(-1) for k in _EXACT_INT_FIELDS]
-    )
-    floats = np.concatenate(
-        [np.zeros(1)]
-        + [np.asarray(arrays[k], dtype=np.float64).reshape(-1) for k in _EXACT_FLOAT_FIELDS]
-    )
-    return np.ascontiguousarray(floats), np.ascontiguousarray(ints)
+    return _concat(arrays, header, _EXACT_INT_FIELDS, _EXACT_FLOAT_FIELDS, [0.0])
 
 
 @nb.njit(**_JIT)

@@ -89,16 +89,16 @@ class GroupSpace:
             self.proven.add(edge_key(qa, qb))
         return free
 
+    def certified_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
+        """Whether the motion from ``xa`` to ``xb`` is free continuously: a lookup in
+        :attr:`proven`, else a continuous check (recorded when it passes)."""
+        qa, qb = self.full(xa), self.full(xb)
+        return edge_key(qa, qb) in self.proven or self.motion_free_full(qa, qb, True)
+
     def certify(self, path: np.ndarray) -> bool:
         """Whether every edge of ``path`` (group vectors) is free continuously (edges proven
         so before are not checked again)."""
-        for a, b in itertools.pairwise(path):
-            qa, qb = self.full(a), self.full(b)
-            if edge_key(qa, qb) in self.proven:
-                continue
-            if not self.motion_free_full(qa, qb, True):
-                return False
-        return True
+        return all(self.certified_free(a, b) for a, b in itertools.pairwise(path))
 
     def sample(self, rng: np.random.Generator) -> np.ndarray:
         """Uniform random group vector within the limits."""

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from tamp.errors import InputError
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus, edge_key
+from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
 from tamp.motion.metrics import make_metric
 
 __all__ = ["PLANNER_NAMES", "OmplSpace", "planner_options", "simplify_path", "solve"]
@@ -151,9 +151,8 @@ class OmplSpace:
         # vectors and call the checker's unvalidated fast paths (OMPL keeps states in bounds).
         checker = space.checker
         indices = space.indices
-        resolution, continuous = space.resolution, space.continuous
+        continuous, motion_free_full = space.continuous, space.motion_free_full
         q_a, q_b = space.base.copy(), space.base.copy()
-        proven = space.proven
 
         def fill(q: np.ndarray, state) -> np.ndarray:
             for i in range(dim):
@@ -169,10 +168,8 @@ class OmplSpace:
             """Checks a whole edge in one compiled call, at the problem's workspace resolution."""
 
             def checkMotion(self, s1, s2, *rest):
-                free = checker.motion_is_free(fill(q_a, s1), fill(q_b, s2), resolution, continuous)
-                if free and checker.last_motion_proven:  # certification need not check it again
-                    proven.add(edge_key(q_a, q_b))
-                return free
+                # (an edge proven continuously is recorded: certification skips it)
+                return motion_free_full(fill(q_a, s1), fill(q_b, s2), continuous)
 
         self._motion_validator = _Motion(self.si)
         self.si.setMotionValidator(self._motion_validator)
@@ -340,8 +337,7 @@ def simplify_path(space: GroupSpace, path: np.ndarray, time_limit: float, seed: 
         space = dataclasses.replace(space, metric=make_metric("l2", space.dim))
     with _OMPL_LOCK:
         ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
-        # every change is checked continuously: smoothing pulls paths close to obstacles, and
-        # a discretely checked change would often fail the final certification, wasting it
+        # every change is checked continuously, so the result is certified as it is made
         osp = OmplSpace(dataclasses.replace(space, continuous=True))
         omp_path = osp.array_to_path(path)
         simplifier = og.PathSimplifier(osp.si)
@@ -355,9 +351,8 @@ def simplify_path(space: GroupSpace, path: np.ndarray, time_limit: float, seed: 
     ):
         log.warning("path simplification changed the path's ends; keeping the input path")
         return path
-    # exactly the input's ends (the weighted metric's scaling rounds them), and trust nothing:
-    # every edge of the simplified path is checked again -- continuously, since smoothing
-    # pulls paths close to obstacles -- before it replaces the input
+    # exactly the input's ends (the weighted metric's scaling rounds them); the edges the
+    # shortening made were checked continuously, and certify checks those it kept from the input
     result[0], result[-1] = path[0], path[-1]
     if not space.certify(result):
         log.debug("the simplified path does not check continuously; keeping the input path")

@@ -407,7 +407,7 @@ def _repair(
     k = 0
     while k < n - 1:
         j = k + 1
-        if usable[j] and continuous.motion_free(path[k], path[j]):
+        if usable[j] and continuous.certified_free(path[k], path[j]):
             pieces.append(path[j : j + 1])
             k = j
             continue
@@ -451,26 +451,35 @@ def _detour(
     if sub.status is not PlanStatus.EXACT or sub.path is None or len(sub.path) < 2:
         return None
     detour = np.array(sub.path, dtype=float)
-    # exactly the ends; an end that moved makes its edge worth a new check
-    if not np.array_equal(detour[0], a):
-        detour[0] = a
-        if not continuous.motion_free(a, detour[1]):
-            return None
-    if not np.array_equal(detour[-1], b):
-        if _same_state(continuous, detour[-1], b):
-            detour[-1] = b
-            ok = continuous.motion_free(detour[-2], b)
-        else:
-            ok = continuous.motion_free(detour[-1], b)
-            detour = np.vstack([detour, b])
-        if not ok:
-            return None
-    return detour
+    detour, _, ok_start = _pin_start(continuous, detour, a)
+    detour, _, ok_goal = _pin_goal(continuous, detour, b)
+    return detour if ok_start and ok_goal else None
 
 
-def _same_state(space: GroupSpace, x: np.ndarray, y: np.ndarray) -> bool:
-    """Whether two group vectors are the same state up to the goal threshold (1e-9)."""
-    return space.metric.distance(x, y) <= 1e-9
+def _pin_start(
+    space: GroupSpace, path: np.ndarray, start: np.ndarray
+) -> tuple[np.ndarray, bool, bool]:
+    """``path`` (group vectors) starting exactly at ``start``: ``(path, changed, ok)``, where
+    ``ok`` says the first edge is free when the start had to be set (in place)."""
+    if np.array_equal(path[0], start):
+        return path, False, True
+    path[0] = start
+    return path, True, len(path) < 2 or space.motion_free(start, path[1])
+
+
+def _pin_goal(
+    space: GroupSpace, path: np.ndarray, goal: np.ndarray
+) -> tuple[np.ndarray, bool, bool]:
+    """``path`` ending exactly at ``goal``: its last state set to it when they are the same
+    state up to the goal threshold (1e-9), else ``goal`` appended; ``(path, changed, ok)`` with
+    ``ok`` saying the changed last edge is free."""
+    end = path[-1]
+    if np.array_equal(end, goal):
+        return path, False, True
+    if space.metric.distance(end, goal) <= 1e-9 and len(path) > 1:
+        path[-1] = goal
+        return path, True, space.motion_free(path[-2], goal)
+    return np.vstack([path, goal]), True, space.motion_free(end, goal)
 
 
 def _attempt(
@@ -528,26 +537,17 @@ def _attempt(
     end = path_x[-1]
     goal_k = int(np.argmin([metric.distance(end, g) for g in x_goals]))
     status = result.status
+    # Planners stop within a threshold of the goal, and a weighted metric's scaling rounds the
+    # ends: make both exact (the start for every status), checking any edge that changes.
     ends_changed = False
     if status is PlanStatus.EXACT:
-        # Planners stop within a threshold of the goal, and a weighted metric's scaling rounds
-        # the ends: make both exact, checking any edge that changes.
-        goal = x_goals[goal_k]
-        if not np.array_equal(end, goal):
-            ends_changed = True
-            if metric.distance(end, goal) <= 1e-9 and len(path_x) > 1:
-                path_x[-1] = goal
-                ok = space.motion_free(path_x[-2], goal)
-            else:
-                path_x = np.vstack([path_x, goal])
-                ok = space.motion_free(end, goal)
-            if not ok:
-                status = PlanStatus.APPROXIMATE
-    if not np.array_equal(path_x[0], x_start):  # exactly the start, for every status
-        ends_changed = True
-        path_x[0] = x_start
-        if len(path_x) > 1 and not space.motion_free(x_start, path_x[1]):
+        path_x, ends_changed, ok = _pin_goal(space, path_x, x_goals[goal_k])
+        if not ok:
             status = PlanStatus.APPROXIMATE
+    path_x, changed, ok = _pin_start(space, path_x, x_start)
+    ends_changed = ends_changed or changed
+    if not ok:
+        status = PlanStatus.APPROXIMATE
     return _Attempt(
         status,
         path_x,
