@@ -72,6 +72,30 @@ def declare_robot_properties(props: PropertyMap, *, eef: bool = False, group: bo
         )
 
 
+def declare_object_properties(
+    stage: Stage,
+    what: str,
+    object: str,
+    robot: RobotModel | None,
+    eef: str | None,
+) -> None:
+    """Declare and set the properties of a manipulation container (Pick, Place): the robot,
+    ``eef`` and ``group`` inherited, and ``object`` (a non-empty name, checked); ``robot`` and
+    ``eef`` are set when given. ``what`` is the verb for messages ("pick", "place")."""
+    if not isinstance(object, str) or not object:
+        raise InputError(
+            f"{what.capitalize()} {stage.name!r}: object must be a name, got {object!r}"
+        )
+    p = stage.properties
+    declare_robot_properties(p, eef=True, group=True)
+    p.declare("object", type=str, init_from=Source.PARENT, description=f"object to {what}")
+    p["object"] = object
+    if robot is not None:
+        p["robot"] = robot
+    if eef is not None:
+        p["eef"] = eef
+
+
 def set_robot(
     container: Stage, robot: RobotModel, *, eef: str | None = None, group: str | None = None
 ) -> None:

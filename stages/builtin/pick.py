@@ -5,14 +5,13 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from stages.builtin._common import as_names, declare_robot_properties
+from stages.builtin._common import as_names, declare_object_properties
 from stages.builtin.compute_ik import ComputeIK
 from stages.builtin.generate_grasp_pose import GenerateGraspPose
 from stages.builtin.modify_scene import ModifyScene
 from stages.builtin.move_gripper import Gripper
 from stages.builtin.move_relative import MoveRelative
 from stages.container import SerialContainer
-from stages.properties import Source
 from stages.solvers import CartesianPlanner, JointInterpolationPlanner, Solver
 from stages.stage import Stage
 from tamp.core.robot_model import RobotModel
@@ -76,16 +75,7 @@ class Pick(SerialContainer):
         **options: Any,
     ) -> None:
         super().__init__(name, **options)
-        if not isinstance(object, str) or not object:
-            raise InputError(f"Pick {name!r}: object must be a name, got {object!r}")
-        p = self.properties
-        declare_robot_properties(p, eef=True, group=True)
-        p.declare("object", type=str, init_from=Source.PARENT, description="object to pick")
-        p["object"] = object
-        if robot is not None:
-            p["robot"] = robot
-        if eef is not None:
-            p["eef"] = eef
+        declare_object_properties(self, "pick", object, robot, eef)
         supports = () if support is None else as_names(support, "support")
         cartesian = CartesianPlanner() if cartesian is None else cartesian
         fwd = GRASP_PROPERTIES

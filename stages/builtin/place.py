@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from stages.builtin._common import as_names, declare_robot_properties
+from stages.builtin._common import as_names, declare_object_properties
 from stages.builtin.compute_ik import ComputeIK
 from stages.builtin.generate_place_pose import GeneratePlacePose
 from stages.builtin.modify_scene import ModifyScene
@@ -15,11 +15,9 @@ from stages.builtin.move_gripper import Gripper
 from stages.builtin.move_relative import MoveRelative
 from stages.builtin.pick import GRASP_PROPERTIES
 from stages.container import SerialContainer
-from stages.properties import Source
 from stages.solvers import CartesianPlanner, JointInterpolationPlanner, Solver
 from stages.stage import Stage
 from tamp.core.robot_model import RobotModel
-from tamp.errors import InputError
 
 __all__ = ["Place"]
 
@@ -76,16 +74,7 @@ class Place(SerialContainer):
         **options: Any,
     ) -> None:
         super().__init__(name, **options)
-        if not isinstance(object, str) or not object:
-            raise InputError(f"Place {name!r}: object must be a name, got {object!r}")
-        p = self.properties
-        declare_robot_properties(p, eef=True, group=True)
-        p.declare("object", type=str, init_from=Source.PARENT, description="object to place")
-        p["object"] = object
-        if robot is not None:
-            p["robot"] = robot
-        if eef is not None:
-            p["eef"] = eef
+        declare_object_properties(self, "place", object, robot, eef)
         if support is not None:
             as_names(support, "support")
         cartesian = CartesianPlanner() if cartesian is None else cartesian
