@@ -730,9 +730,24 @@ def check_motion_ca(
     """
     model = _unpack(F, I)
     exact = _unpack_exact(GF, GI)
-    use_exact = GF[0] > 0.0
+    clock = np.zeros(1, dtype=np.int64)
+    return _check_motion_core(
+        q0, q1, rates, steps, model, exact, GF[0] > 0.0, padding, found, queue, ivals, ctrl,
+        tcur, undecided, out, _scratch(model), clock,
+    )  # fmt: skip
+
+
+@nb.njit(**_JIT)
+def _check_motion_core(
+    q0, q1, rates, steps, model, exact, use_exact, padding, found, queue, ivals, ctrl, tcur,
+    undecided, out, work, clock,
+):  # fmt: skip
+    """:func:`check_motion_ca` on an unpacked model and caller-held scratch: ``work`` is
+    :func:`_scratch`'s tuple, kept across motions by a compiled caller, and ``clock`` (1,) a
+    state counter that only grows while ``work`` is in use (it stamps the fine-sphere centres
+    each state computes, so a later state never takes an earlier state's for its own)."""
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok) = _scratch(model)  # fmt: skip
+     top_p, cache_t, cache_tau, cache_ok) = work  # fmt: skip
     q = np.empty(q0.shape[0])
     while True:
         phase = ctrl[_PHASE]
@@ -774,9 +789,10 @@ def check_motion_ca(
         for j in range(q0.shape[0]):
             q[j] = q0[j] + t * (q1[j] - q0[j])
         ctrl[_CHECKED] += 1
+        clock[0] += 1
         status, c = evaluate_state(
             q, model, exact, use_exact, padding, rates, True, undecided, T, outer_w, fine_w,
-            inner_w, bound_w, level, t_pair, refined, ctrl[_CHECKED], fine_at, gfs, gbs, top_t,
+            inner_w, bound_w, level, t_pair, refined, clock[0], fine_at, gfs, gbs, top_t,
             top_p, t, cache_t, cache_tau, cache_ok,
         )  # fmt: skip
         if status == COLLIDING:
@@ -927,6 +943,33 @@ def motion_begin(
     code, t = check_motion_ca(
         q0, q1, rates, steps, F, I, GF, GI, padding, found, queue, ivals, ctrl, tcur, undecided, out
     )
+    return code, t, steps
+
+
+@nb.njit(**_JIT)
+def motion_compiled(
+    q0, q1, levers, resolution, continuous, model, exact, padding, found, queue, ivals, ctrl,
+    tcur, undecided, out, rates, work, clock,
+):  # fmt: skip
+    """The whole check of the motion ``q0 -> q1`` for a compiled caller (a planner) that holds
+    the unpacked model, the exact shapes and the scratch across motions: what
+    :func:`motion_begin` and :func:`check_motion_ca` do, without their per-call unpacking and
+    allocation. The exact shapes must cover every pair (``GF[0] > 0``), so that no state is
+    left to coal. The joints must lie within the extents ``levers`` assume (the caller widens
+    them first). Returns ``(code, t, steps)`` as :func:`motion_begin` does (-1: grow ``found``
+    and ``queue`` to ``steps + 1`` and ``2 * steps + 2`` and call again)."""
+    top = motion_rates(q0, q1, levers, model, rates)
+    steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
+    if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
+        return -1, -1.0, steps
+    cache_ok = work[15]
+    for p in range(cache_ok.shape[0]):  # the pair cache holds for one motion only
+        cache_ok[p] = False
+    motion_start(steps, False, found, queue, ctrl, tcur, continuous)
+    code, t = _check_motion_core(
+        q0, q1, rates, steps, model, exact, True, padding, found, queue, ivals, ctrl, tcur,
+        undecided, out, work, clock,
+    )  # fmt: skip
     return code, t, steps
 
 

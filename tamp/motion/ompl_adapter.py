@@ -56,7 +56,7 @@ def _ompl():
 
 #: our name -> OMPL class name
 PLANNER_NAMES: dict[str, str] = {
-    "rrt_connect": "RRTConnect",
+    "ompl_rrt_connect": "RRTConnect",
     "rrt": "RRT",
     "prm": "PRM",
     "prm_star": "PRMstar",
@@ -71,7 +71,7 @@ PLANNER_NAMES: dict[str, str] = {
 }
 
 #: default range as a fraction of the space's extent, for the tree extenders
-_SHORT_RANGE = {"rrt_connect": 0.05, "rrt": 0.05}
+_SHORT_RANGE = {"ompl_rrt_connect": 0.05, "rrt": 0.05}
 
 #: OMPL's PRM and PRM* grow the roadmap while a second thread looks for a solution, so where
 #: they stop (and so the path) depends on thread timing: the same seed can give another path.

@@ -35,7 +35,7 @@ import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.errors import InputError
-from tamp.motion import est, ompl_adapter
+from tamp.motion import est, ompl_adapter, rrt_connect
 from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
 from tamp.motion.metrics import make_metric
 
@@ -129,6 +129,7 @@ def _backends() -> dict[str, tuple[Backend, frozenset[str]]]:
     table: dict[str, tuple[Backend, frozenset[str]]] = {}
     for name in ompl_adapter.PLANNER_NAMES:
         table[name] = (ompl_adapter.solve, ompl_adapter.planner_options(name))
+    table["rrt_connect"] = (rrt_connect.solve, rrt_connect.OPTIONS)
     table["est"] = (est.solve_est, est.EST_OPTIONS)
     table["biest"] = (est.solve_biest, est.EST_OPTIONS)
     return table
@@ -137,6 +138,7 @@ def _backends() -> dict[str, tuple[Backend, frozenset[str]]]:
 #: Planner names accepted by :func:`plan`.
 PLANNERS: tuple[str, ...] = (
     "rrt_connect",
+    "ompl_rrt_connect",
     "rrt",
     "prm",
     "prm_star",

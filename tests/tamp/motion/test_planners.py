@@ -178,7 +178,7 @@ def test_bad_requests_raise(blocked) -> None:
     with pytest.raises(InputError, match="time_limit"):
         plan(PlanningProblem(checker, start, [goal], time_limit=0.0))
     with pytest.raises(InputError, match="L2"):
-        plan(PlanningProblem(checker, start, [goal], metric="l1"))
+        plan(PlanningProblem(checker, start, [goal], planner="ompl_rrt_connect", metric="l1"))
     with pytest.raises(InputError, match="not in group"):
         moved = goal.copy()
         moved[7] = 0.01
@@ -186,10 +186,17 @@ def test_bad_requests_raise(blocked) -> None:
 
 
 def test_weighted_and_l1_metrics(blocked) -> None:
-    """A weighted L2 metric works with OMPL's planners and L1 with EST."""
+    """A weighted L2 metric works with OMPL's planners and ours, L1 with EST and RRT-Connect."""
     checker, start, goal = blocked
     weights = [2.0, 2.0, 1.5, 1.5, 1.0, 1.0, 0.5]
-    result = plan(PlanningProblem(checker, start, [goal], metric="weighted_l2", weights=weights))
+    for planner in ("rrt_connect", "ompl_rrt_connect"):
+        result = plan(
+            PlanningProblem(
+                checker, start, [goal], planner=planner, metric="weighted_l2", weights=weights
+            )
+        )
+        assert result and dense_exact_valid(checker, result.path)
+    result = plan(PlanningProblem(checker, start, [goal], metric="l1", seed=2))
     assert result and dense_exact_valid(checker, result.path)
     result = plan(PlanningProblem(checker, start, [goal], planner="biest", metric="l1", seed=2))
     assert result and dense_exact_valid(checker, result.path)

@@ -1,0 +1,313 @@
+"""RRT-Connect compiled together with the collision kernels: the default planner.
+
+Kuffner and LaValle, "RRT-Connect: an efficient approach to single-query path planning", ICRA
+2000, with OMPL's ``RRTConnect`` conventions: a tree grows from the start and one from all the
+goals at once; each iteration samples a state uniformly, extends one tree towards it by at most
+``range``, and then grows the other tree towards the new node until it reaches it or is
+trapped; the trees swap roles every iteration. A motion is added when the motion check proves
+it free; the first check of a new edge is its new end.
+
+Why it is written here and not taken from OMPL (whose ``RRTConnect`` stays available as
+``ompl_rrt_connect``): through the Python bindings every edge OMPL checks is a callback from
+C++ into Python and back into the compiled kernel. On the MotionBenchMaker problems that glue
+(about 10 us per edge and 4 us per state check) cost as much as a third of the planning time.
+Here the loop, the nearest-neighbour search (brute force over the trees, which stay in the
+hundreds to thousands of nodes) and the motion checks run in one compiled call per batch of
+samples; Python only draws the samples (from the problem's ``numpy.random.Generator``, so a
+seed gives the same path), watches the time budget between batches and grows the trees.
+
+It needs the checker's compiled exact geometry for every pair (the default); a checker without
+it (``use_filter=False``, ``use_gjk=False``) is planned by OMPL's RRT-Connect instead.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from tamp.core import collision_kernels as kernels
+from tamp.errors import InputError
+from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus, edge_key
+
+__all__ = ["OPTIONS", "solve"]
+
+log = logging.getLogger(__name__)
+
+#: the options the planner takes
+OPTIONS = frozenset({"range"})
+
+#: default range as a fraction of the space's extent (the largest distance in it), as for
+#: OMPL's RRT-Connect in :mod:`tamp.motion.ompl_adapter`
+RANGE_FRACTION = 0.05
+
+_TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
+_NEED_SAMPLES, _SOLVED, _FULL = 0, 1, 2
+_METRIC_KIND = {"l2": 0, "weighted_l2": 0, "l1": 1}
+
+_JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
+
+
+@nb.njit(**_JIT)
+def _distance(a, b, weights, l1):
+    s = 0.0
+    if l1:
+        for i in range(a.shape[0]):
+            s += abs(a[i] - b[i]) * weights[i]
+        return s
+    for i in range(a.shape[0]):
+        d = (a[i] - b[i]) * weights[i]
+        s += d * d
+    return math.sqrt(s)
+
+
+@nb.njit(**_JIT)
+def _nearest(X, n, x, weights, l1):
+    """Index of the node of ``X[:n]`` nearest to ``x`` (brute force)."""
+    best = math.inf
+    k_best = 0
+    dim = x.shape[0]
+    for k in range(n):
+        s = 0.0
+        if l1:
+            for i in range(dim):
+                s += abs(X[k, i] - x[i]) * weights[i]
+        else:
+            for i in range(dim):
+                d = (X[k, i] - x[i]) * weights[i]
+                s += d * d
+        if s < best:
+            best = s
+            k_best = k
+    return k_best
+
+
+@nb.njit(**_JIT)
+def _run(
+    samples, k0, X, parent, proven, n, step, weights, l1, base, indices, levers, resolution,
+    continuous, F, I, GF, GI, margin, counters, meet,
+):  # fmt: skip
+    """Run iterations on ``samples[k0:]`` (group vectors); returns ``(code, k)``: _SOLVED with
+    the meeting nodes in ``meet`` (a start-tree node and a goal-tree node at the same state),
+    _FULL when a tree may not have room for one more iteration (grow it and call again from
+    sample ``k``), _NEED_SAMPLES when every sample is used.
+
+    Trees: ``X[t, :n[t]]`` nodes, ``parent[t]`` (-1 for a root), ``proven[t]`` whether the edge
+    to the parent was proven free continuously; tree 0 grows from the start, tree 1 from the
+    goals. ``counters``: the tree to extend next, then motion checks and states checked."""
+    model = kernels._unpack(F, I)
+    exact = kernels._unpack_exact(GF, GI)
+    work = kernels._scratch(model)
+    clock = np.zeros(1, dtype=np.int64)
+    n_pairs = model[18].shape[0]
+    found = np.empty(256, dtype=np.bool_)
+    queue = np.empty((514, 2), dtype=np.int64)
+    ivals = np.empty((4096, 2))
+    ctrl = np.zeros(8, dtype=np.int64)
+    tcur = np.zeros(2)
+    undecided = np.zeros(n_pairs, dtype=np.bool_)
+    out = np.zeros(1)
+    rates = np.zeros(n_pairs)
+    qa = base.copy()
+    qb = base.copy()
+    dim = X.shape[2]
+    cap = X.shape[1]
+    # the most nodes one iteration adds to a tree: the extension, then a connection of at most
+    # the space's extent in range-long steps (the caller sets the slack)
+    slack = counters[3]
+    x_new = np.empty(dim)
+    target = np.empty(dim)
+    for k in range(k0, samples.shape[0]):
+        if n[0] + slack > cap or n[1] + slack > cap:
+            return _FULL, k
+        cur = counters[0]
+        counters[0] = 1 - cur
+        for i in range(dim):
+            target[i] = samples[k, i]
+        g = _TRAPPED
+        added = -1
+        # extend tree `cur` towards the sample, then connect the other tree to the new node
+        for phase in range(2):
+            t = cur if phase == 0 else 1 - cur
+            while True:
+                near = _nearest(X[t], n[t], target, weights, l1)
+                d = _distance(X[t, near], target, weights, l1)
+                reach = d <= step
+                f = 1.0 if reach else step / d
+                for i in range(dim):
+                    x_new[i] = X[t, near, i] + f * (target[i] - X[t, near, i])
+                for i in range(dim):
+                    qa[indices[i]] = X[t, near, i]
+                    qb[indices[i]] = x_new[i]
+                while True:
+                    code, _, steps = kernels.motion_compiled(
+                        qa, qb, levers, resolution, continuous, model, exact, margin, found,
+                        queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
+                    )  # fmt: skip
+                    if code != -1:
+                        break
+                    found = np.empty(2 * (steps + 1), dtype=np.bool_)
+                    queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
+                counters[1] += 1
+                counters[2] += ctrl[3]
+                if code != kernels.MOTION_FREE:
+                    g = _TRAPPED
+                    break
+                m = n[t]
+                if m >= cap:  # (only with goals outside the bounds: the slack covers the rest)
+                    return _FULL, k + 1  # this iteration ends here; the trees stay sound
+                for i in range(dim):
+                    X[t, m, i] = x_new[i]
+                parent[t, m] = near
+                proven[t, m] = ctrl[7] == 1
+                n[t] = m + 1
+                added = m
+                g = _REACHED if reach else _ADVANCED
+                if phase == 0 or g != _ADVANCED:
+                    break  # the extension takes one step; the connection goes on while it can
+            if phase == 0:
+                if g == _TRAPPED:
+                    break
+                for i in range(dim):
+                    target[i] = X[t, added, i]
+                first = added
+            elif g == _REACHED:
+                meet[cur] = first
+                meet[1 - cur] = added
+                return _SOLVED, k + 1
+    return _NEED_SAMPLES, samples.shape[0]
+
+
+def available(space: GroupSpace) -> bool:
+    """Whether the compiled planner can check ``space``'s motions: the checker's sphere filter
+    is on and its compiled exact geometry covers every pair (else OMPL's RRT-Connect runs)."""
+    checker = space.checker
+    return bool(checker.use_filter and checker._GF[0] > 0.0)
+
+
+def _chain(
+    X: np.ndarray, parent: np.ndarray, proven: np.ndarray, node: int
+) -> tuple[list[np.ndarray], list[bool]]:
+    """The nodes from ``node`` up to its root, and whether each edge on the way is proven."""
+    states, flags = [], []
+    while node >= 0:
+        states.append(X[node].copy())
+        flags.append(bool(proven[node]))
+        node = int(parent[node])
+    return states, flags[:-1]
+
+
+def solve(
+    space: GroupSpace,
+    x_start: np.ndarray,
+    x_goals: list[np.ndarray],
+    *,
+    name: str,
+    time_limit: float,
+    seed: int,
+    rng: np.random.Generator,
+    options: dict[str, Any],
+    mode: str,
+) -> BackendResult:
+    """Plan from ``x_start`` to any of ``x_goals`` (group vectors, all valid) within
+    ``time_limit`` seconds, with samples from ``rng``. ``options``: ``range`` (the longest
+    extension, in the space's metric; default 5 % of the space's extent). ``mode`` does not
+    matter (RRT-Connect stops at its first path)."""
+    if not available(space):
+        from tamp.motion import ompl_adapter
+
+        log.debug("no compiled exact geometry for every pair: OMPL's RRT-Connect plans instead")
+        return ompl_adapter.solve(
+            space, x_start, x_goals, name="ompl_rrt_connect", time_limit=time_limit, seed=seed,
+            rng=rng, options=options, mode=mode,
+        )  # fmt: skip
+    metric = space.metric
+    extent = metric.distance(space.lower, space.upper)
+    step = options.get("range", RANGE_FRACTION * extent)
+    if (
+        isinstance(step, bool)
+        or not isinstance(step, int | float | np.number)
+        or not math.isfinite(step)
+        or step <= 0
+    ):
+        raise InputError(f"planner {name!r} option range must be a finite number > 0, got {step!r}")
+    step = float(step)
+    checker = space.checker
+    dim = space.dim
+    base = np.ascontiguousarray(space.base, dtype=float)
+    indices = np.ascontiguousarray(space.indices, dtype=np.int64)
+    # the lever arms for every joint value the planner can reach (prismatic joints widened)
+    q_low, q_high = space.full(space.lower), space.full(space.upper)
+    levers = np.array(checker._levers_for(q_low, q_high), dtype=float)  # (writeable)
+    margin = checker.padding + (checker.contact_tolerance if space.continuous else 0.0)
+    slack = math.ceil(extent / step) + 4
+    cap = max(256, 4 * slack, len(x_goals) + 4 * slack)
+    X = np.empty((2, cap, dim))
+    parent = np.full((2, cap), -1, dtype=np.int64)
+    proven = np.zeros((2, cap), dtype=np.bool_)
+    X[0, 0] = x_start
+    for k, g in enumerate(x_goals):
+        X[1, k] = g
+    n = np.array([1, len(x_goals)], dtype=np.int64)
+    counters = np.array([0, 0, 0, slack], dtype=np.int64)
+    meet = np.full(2, -1, dtype=np.int64)
+    weights = np.ascontiguousarray(metric.weights, dtype=float)
+    l1 = _METRIC_KIND[metric.kind] == 1
+    deadline = time.perf_counter() + time_limit
+    batch = 32
+    solved = False
+    while not solved:
+        samples = rng.uniform(space.lower, space.upper, size=(batch, dim))
+        k = 0
+        while k < batch:
+            code, k = _run(
+                samples, k, X, parent, proven, n, step, weights, l1, base, indices, levers,
+                float(space.resolution), bool(space.continuous), checker._F, checker._I,
+                checker._GF, checker._GI, margin, counters, meet,
+            )  # fmt: skip
+            if code == _SOLVED:
+                solved = True
+                break
+            if code == _FULL:
+                X, parent, proven = _grown(X, parent, proven)
+        if solved or time.perf_counter() > deadline:
+            break
+        batch = min(2 * batch, 256)
+    checker.stats.motion_checks += int(counters[1])
+    checker.stats.state_checks += int(counters[2])
+    tree_size = int(n.sum())
+    if not solved:
+        return BackendResult(
+            PlanStatus.TIMEOUT,
+            None,
+            tree_size,
+            f"{name} found no path in {time_limit:g} s ({tree_size} states)",
+        )
+    head, head_flags = _chain(X[0], parent[0], proven[0], int(meet[0]))
+    head.reverse()
+    head_flags.reverse()
+    tail, tail_flags = _chain(X[1], parent[1], proven[1], int(meet[1]))
+    # the meeting nodes are the same state: keep one, and the goal tree's edge from it (plan()
+    # tells which goal the path ends at)
+    path = head + tail[1:]
+    flags = head_flags + tail_flags
+    for a, b, ok in zip(path[:-1], path[1:], flags, strict=True):
+        if ok:  # certification need not check it again
+            space.proven.add(edge_key(space.full(a), space.full(b)))
+    return BackendResult(PlanStatus.EXACT, path, tree_size)
+
+
+def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray):
+    """The trees' arrays with twice the capacity."""
+    cap = X.shape[1]
+    X2 = np.empty((2, 2 * cap, X.shape[2]))
+    X2[:, :cap] = X
+    parent2 = np.full((2, 2 * cap), -1, dtype=np.int64)
+    parent2[:, :cap] = parent
+    proven2 = np.zeros((2, 2 * cap), dtype=np.bool_)
+    proven2[:, :cap] = proven
+    return X2, parent2, proven2

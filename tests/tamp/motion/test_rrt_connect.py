@@ -1,0 +1,167 @@
+"""The compiled RRT-Connect (``rrt_connect``, the default planner): its own edges, unsimplified
+and uncertified, are collision-free under an independent dense exact check; it reaches any of
+several goals; it stops at the time budget; and without compiled exact geometry it hands the
+problem to OMPL's RRT-Connect."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from tamp.core.collision import CollisionChecker
+from tamp.core.kinematics import solve_ik
+from tamp.core.robot_model import RobotModel, load_robot
+from tamp.core.scene import Scene, WorldObject
+from tamp.core.shapes import Box
+from tamp.core.transforms import make_pose
+from tamp.errors import InputError
+from tamp.motion import rrt_connect
+from tamp.motion.group_space import GroupSpace
+from tamp.motion.metrics import make_metric
+from tamp.motion.planning import PlanningProblem, PlanStatus, plan
+
+DOWN = np.diag([1.0, -1.0, -1.0])
+
+
+@pytest.fixture(scope="module")
+def panda() -> RobotModel:
+    return load_robot("panda")
+
+
+def _scene() -> Scene:
+    """A table with a tall block between two hand positions, and a shelf board above."""
+    return Scene(
+        [
+            WorldObject("table", Box((0.8, 1.6, 0.04)), make_pose((0.7, 0.0, -0.02))),
+            WorldObject("block", Box((0.3, 0.1, 0.5)), make_pose((0.5, 0.0, 0.25))),
+            WorldObject("board", Box((0.4, 0.8, 0.02)), make_pose((0.55, 0.0, 0.75))),
+        ]
+    )
+
+
+def _ik(robot: RobotModel, checker: CollisionChecker, xyz, seed: int = 0) -> np.ndarray:
+    result = solve_ik(
+        robot,
+        "panda_tool",
+        make_pose(xyz, R=DOWN),
+        q_seed=robot.named_pose("ready"),
+        checker=checker,
+        rng=seed,
+        max_attempts=300,
+    )
+    assert result, result.reason
+    return result.q
+
+
+@pytest.fixture(scope="module")
+def blocked(panda: RobotModel):
+    checker = CollisionChecker(panda, _scene())
+    start = _ik(panda, checker, (0.5, -0.3, 0.2))
+    goal = _ik(panda, checker, (0.5, 0.3, 0.2))
+    assert not checker.check_motion(start, goal)
+    return checker, start, goal
+
+
+def _dense_exact_valid(checker: CollisionChecker, path: np.ndarray) -> bool:
+    """Coal only, no robot point moving more than 5 mm between checked states."""
+    for a, b in itertools.pairwise(path):
+        for q in checker.motion_states(a, b, resolution=0.005):
+            if not checker.is_valid_exact(q):
+                return False
+    return True
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_raw_paths_are_free_under_a_dense_exact_check(seed: int, blocked) -> None:
+    """The planner's own edges (no simplification, no certification) pass coal every 5 mm."""
+    checker, start, goal = blocked
+    result = plan(
+        PlanningProblem(
+            checker, start, [goal], seed=seed, time_limit=20.0, simplify=False, certify=False
+        )
+    )
+    assert PlanStatus.EXACT == result.status, result.message
+    assert len(result.path) > 2  # planned around the block, not the straight line
+    assert _dense_exact_valid(checker, result.path)
+    assert result.stats.motion_checks > 0 and result.stats.state_checks > 0
+
+
+def test_continuous_paths_are_certified_without_a_second_check(blocked) -> None:
+    """Planned with continuous checks, every edge is proven already: the path is certified."""
+    checker, start, goal = blocked
+    checker.continuous = True
+    try:
+        result = plan(PlanningProblem(checker, start, [goal], seed=1, simplify=False))
+    finally:
+        checker.continuous = False
+    assert PlanStatus.EXACT == result.status, result.message
+    assert result.stats.certified
+    assert _dense_exact_valid(checker, result.path)
+
+
+def test_reaches_one_of_several_goals_and_says_which(panda: RobotModel, blocked) -> None:
+    """With several goals the path ends exactly at the one reported."""
+    checker, start, goal = blocked
+    other = _ik(panda, checker, (0.45, 0.35, 0.25), seed=1)
+    goals = [other, goal]
+    result = plan(PlanningProblem(checker, start, goals, seed=2, direct_connection=False))
+    assert PlanStatus.EXACT == result.status, result.message
+    assert np.array_equal(goals[result.goal_index], result.path[-1])
+
+
+def test_an_unreachable_goal_times_out(panda: RobotModel) -> None:
+    """Only the first joint free to move (the others held within 0.01 rad) and a wall in its
+    swing between start and goal: the planner ends in TIMEOUT at the budget, with its trees
+    grown past their first capacity."""
+    scene = Scene([WorldObject("wall", Box((0.6, 0.05, 1.2)), make_pose((0.5, 0.0, 0.6)))])
+    checker = CollisionChecker(panda, scene)
+    start = panda.named_pose("ready").copy()
+    start[0] = -1.0
+    goal = start.copy()
+    goal[0] = 1.0
+    assert checker.is_valid(start) and checker.is_valid(goal)
+    lower, upper = start[:7] - 0.01, start[:7] + 0.01
+    lower[0], upper[0] = panda.lower[0], panda.upper[0]
+    metric = make_metric("l2", 7)
+    space = GroupSpace(checker, np.arange(7), start.copy(), lower, upper, metric, 0.01)
+    result = rrt_connect.solve(
+        space,
+        start[:7].copy(),
+        [goal[:7].copy()],
+        name="rrt_connect",
+        time_limit=0.5,
+        seed=0,
+        rng=np.random.default_rng(0),
+        options={},
+        mode="first",
+    )
+    assert PlanStatus.TIMEOUT == result.status
+    assert result.tree_size > 256
+
+
+def test_without_compiled_geometry_omp_plans_instead(panda: RobotModel) -> None:
+    """A checker without compiled exact geometry still gets a valid path (OMPL's RRT-Connect)."""
+    checker = CollisionChecker(panda, _scene(), use_gjk=False)
+    start = _ik(panda, checker, (0.5, -0.3, 0.2))
+    goal = _ik(panda, checker, (0.5, 0.3, 0.2))
+    space = GroupSpace(
+        checker, np.arange(7), start.copy(), panda.lower[:7], panda.upper[:7],
+        make_metric("l2", 7), 0.01,
+    )  # fmt: skip
+    assert not rrt_connect.available(space)
+    result = plan(PlanningProblem(checker, start, [goal], seed=0, time_limit=20.0))
+    assert PlanStatus.EXACT == result.status, result.message
+    assert _dense_exact_valid(checker, result.path)
+
+
+def test_bad_range_is_refused(blocked) -> None:
+    """A range that is not a positive length is an input error naming the option."""
+    checker, start, goal = blocked
+    with pytest.raises(InputError, match="range"):
+        plan(
+            PlanningProblem(
+                checker, start, [goal], options={"range": -1.0}, direct_connection=False
+            )
+        )
