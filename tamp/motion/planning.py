@@ -24,6 +24,7 @@ exact solution.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import math
 import time
@@ -125,7 +126,10 @@ class PlanResult:
 Backend = Callable[..., BackendResult]
 
 
+@functools.cache
 def _backends() -> dict[str, tuple[Backend, frozenset[str]]]:
+    """Each planner's backend and the options it takes (built once: asking OMPL's classes for
+    their setters took about 0.1 ms per plan)."""
     table: dict[str, tuple[Backend, frozenset[str]]] = {}
     for name in ompl_adapter.PLANNER_NAMES:
         table[name] = (ompl_adapter.solve, ompl_adapter.planner_options(name))

@@ -41,9 +41,13 @@ log = logging.getLogger(__name__)
 #: the options the planner takes
 OPTIONS = frozenset({"range"})
 
-#: default range as a fraction of the space's extent (the largest distance in it), as for
-#: OMPL's RRT-Connect in :mod:`tamp.motion.ompl_adapter`
-RANGE_FRACTION = 0.05
+#: default range as a fraction of the space's extent (the largest distance in it). Measured on
+#: the three MotionBenchMaker sets (100 problems each, planning time without simplification),
+#: 8 % beat 5 % on every set in both median and mean (box 3.98 against 4.24 ms median, 5.4
+#: against 8.2 mean; bookshelf 3.27 against 3.88, 18.8 against 25.7; table 1.59 against 1.80,
+#: 2.6 against 3.5); 10 % and 13 % doubled the bookshelf mean. (OMPL's RRT-Connect, whose
+#: edges each cost a callback, stays at 5 %.)
+RANGE_FRACTION = 0.08
 
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
 _NEED_SAMPLES, _SOLVED, _FULL = 0, 1, 2
@@ -215,7 +219,7 @@ def solve(
 ) -> BackendResult:
     """Plan from ``x_start`` to any of ``x_goals`` (group vectors, all valid) within
     ``time_limit`` seconds, with samples from ``rng``. ``options``: ``range`` (the longest
-    extension, in the space's metric; default 5 % of the space's extent). ``mode`` does not
+    extension, in the space's metric; default 8 % of the space's extent). ``mode`` does not
     matter (RRT-Connect stops at its first path)."""
     if not available(space):
         from tamp.motion import ompl_adapter
