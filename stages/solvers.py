@@ -538,14 +538,9 @@ class SamplingPlanner(Solver):
             raise InputError(f"ik_solutions must be a positive integer, got {self.ik_solutions!r}")
 
     def validate(self, robot: RobotModel) -> None:
-        if self.planner in ("est", "biest"):
-            from tamp.motion.est import EST_OPTIONS
+        from tamp.motion.planning import planner_options
 
-            allowed = EST_OPTIONS
-        else:
-            from tamp.motion.ompl_adapter import planner_options
-
-            allowed = planner_options(self.planner)
+        allowed = planner_options(self.planner)
         unknown = sorted(set(self.options) - set(allowed))
         if unknown:
             raise InputError(

@@ -48,6 +48,7 @@ __all__ = [
     "PlanStatus",
     "PlanningProblem",
     "plan",
+    "planner_options",
 ]
 
 log = logging.getLogger(__name__)
@@ -157,6 +158,14 @@ PLANNERS: tuple[str, ...] = (
     "est",
     "biest",
 )
+
+
+def planner_options(name: str) -> frozenset[str]:
+    """The options planner ``name`` (one of :data:`PLANNERS`) accepts."""
+    table = _backends()
+    if name not in table:
+        raise InputError(f"unknown planner {name!r}; planners: {', '.join(PLANNERS)}")
+    return table[name][1]
 
 
 def _positive_number(value: object) -> bool:
