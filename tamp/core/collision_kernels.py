@@ -58,6 +58,12 @@ UNDECIDED = 2
 _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 # small helpers are inlined into their callers (numba passes every array argument as a struct)
 _INLINE = {**_JIT, "inline": "always"}
+# Compiled without numba's reference counting (NRT): for a function that allocates nothing and
+# keeps no array beyond its call (numba refuses to compile an allocation there). Unpacking the
+# 21-array model tuple in evaluate_state took an atomic reference count per array, in and out,
+# for every state: without it, motion checks took 25-34 % less time (the same verdicts and
+# states, measured on MotionBenchMaker's motions).
+_NO_REFCOUNT = {**_JIT, "_nrt": False}
 
 _INT_FIELDS = (
     "j_parent",
@@ -382,7 +388,7 @@ def _remember(p, t, tau, cache_t, cache_tau, cache_ok):
     cache_tau[p] = tau
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_NO_REFCOUNT)
 def evaluate_state(
     q,
     model,
