@@ -576,6 +576,7 @@ def _scratch(model):
         np.empty(model[18].shape[0]),
         np.empty(model[18].shape[0]),
         np.zeros(model[18].shape[0], dtype=np.bool_),
+        np.empty(J),
     )
 
 
@@ -590,7 +591,7 @@ def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecide
     exact = _unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok) = _scratch(model)  # fmt: skip
+     top_p, cache_t, cache_tau, cache_ok, _) = _scratch(model)  # fmt: skip
     rates = np.zeros(model[18].shape[0])
     n = Q.shape[0]
     for i in range(n):
@@ -649,12 +650,20 @@ def motion_record(t, c, steps, found, ivals, ctrl, tcur):
     """Record that the state at ``t`` (fraction of the motion) proves ``[t - c, t + c]`` free.
 
     Marks the grid states inside the interval so that they are not checked again, and in the
-    ordered walk moves on to ``t + c``. Returns False when ``ivals`` is full."""
+    ordered walk moves on to ``t + c``. ``ivals[:n]`` stays sorted by its start, so that
+    :func:`_first_gap` needs no sort (nor the allocation one takes). Returns False when
+    ``ivals`` is full."""
     n = ctrl[_N_IVALS]
     if n >= ivals.shape[0]:
         return False
-    ivals[n, 0] = t - c
-    ivals[n, 1] = t + c
+    lo = t - c
+    k = n
+    while k > 0 and ivals[k - 1, 0] > lo:
+        ivals[k, 0] = ivals[k - 1, 0]
+        ivals[k, 1] = ivals[k - 1, 1]
+        k -= 1
+    ivals[k, 0] = lo
+    ivals[k, 1] = t + c
     ctrl[_N_IVALS] = n + 1
     # grid states inside the stretch need no check of their own (the proof is the stretch)
     lo = max(0, int(math.ceil((t - c) * steps)))  # noqa: RUF046 -- an int in numba too
@@ -693,12 +702,12 @@ def _next_midpoint(steps, found, queue, ctrl):
 
 @nb.njit(**_JIT)
 def _first_gap(ivals, n):
-    """Midpoint of the first stretch of [0, 1] that no recorded interval covers, or -1."""
-    order = np.argsort(ivals[:n, 0])
+    """Midpoint of the first stretch of [0, 1] that no recorded interval covers, or -1
+    (``ivals[:n]`` sorted by start, as :func:`motion_record` keeps it)."""
     reach = 0.0
     for i in range(n):
-        lo = ivals[order[i], 0]
-        hi = ivals[order[i], 1]
+        lo = ivals[i, 0]
+        hi = ivals[i, 1]
         if lo > reach:
             return 0.5 * (reach + lo)
         if hi > reach:
@@ -743,7 +752,7 @@ def check_motion_ca(
     )  # fmt: skip
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_NO_REFCOUNT)
 def _check_motion_core(
     q0, q1, rates, steps, model, exact, use_exact, padding, found, queue, ivals, ctrl, tcur,
     undecided, out, work, clock,
@@ -753,8 +762,7 @@ def _check_motion_core(
     state counter that only grows while ``work`` is in use (it stamps the fine-sphere centres
     each state computes, so a later state never takes an earlier state's for its own)."""
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok) = work  # fmt: skip
-    q = np.empty(q0.shape[0])
+     top_p, cache_t, cache_tau, cache_ok, q) = work  # fmt: skip
     while True:
         phase = ctrl[_PHASE]
         if phase == _PHASE_START:
