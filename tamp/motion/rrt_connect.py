@@ -261,11 +261,13 @@ def solve(
     meet = np.full(2, -1, dtype=np.int64)
     weights = np.ascontiguousarray(metric.weights, dtype=float)
     l1 = _METRIC_KIND[metric.kind] == 1
+    lower = np.asarray(space.lower, dtype=float)
+    span = np.asarray(space.upper, dtype=float) - lower
     deadline = time.perf_counter() + time_limit
     batch = 32
     solved = False
     while not solved:
-        samples = rng.uniform(space.lower, space.upper, size=(batch, dim))
+        samples = lower + span * rng.random((batch, dim))  # (rng.uniform: 8x slower here)
         k = 0
         while k < batch:
             code, k = _run(
