@@ -59,7 +59,9 @@ _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 # small helpers are inlined into their callers (numba passes every array argument as a struct)
 _INLINE = {**_JIT, "inline": "always"}
 # Compiled without numba's reference counting (NRT): for a function that allocates nothing and
-# keeps no array beyond its call (numba refuses to compile an allocation there). Unpacking the
+# keeps no array beyond its call. Numba refuses to compile an allocation there, and the setting
+# carries over to every function it calls (compiled anew for that context), so those must not
+# allocate either (gjk_kernels.gjk_lower_bound takes its scratch for that reason). Unpacking the
 # 21-array model tuple in evaluate_state took an atomic reference count per array, in and out,
 # for every state: without it, motion checks took 25-34 % less time (the same verdicts and
 # states, measured on MotionBenchMaker's motions).

@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 
 import numba as nb
-import numpy as np
 
 _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 _INLINE = {**_JIT, "inline": "always"}
@@ -255,19 +254,15 @@ def _closest_simplex(W, n, v, keep3, keep4, tmp):
 @nb.njit(**_JIT)
 def gjk_lower_bound(
     ka, Ra, ta, verts_a, a0, a1, adj_start_a, adj_a, ra, ha, h3a,
-    kb, Rb, tb, verts_b, b0, b1, adj_start_b, adj_b, rb, hb, h3b, cab, fs=None, bs=None,
-    enough=1e300,
+    kb, Rb, tb, verts_b, b0, b1, adj_start_b, adj_b, rb, hb, h3b, cab, fs, bs, enough=1e300,
 ):  # fmt: skip
     """A certified lower bound (m) on the distance between shapes A and B (see the module
     docstring); <= 0 when they intersect or GJK cannot prove them apart. ``cab`` (3,) is any
     point of A - B (the difference of two interior points) to start from. ``fs`` (>= 27 floats)
-    and ``bs`` (>= 7 bools) are optional scratch space (allocated when absent). The search stops
-    as soon as the bound reaches ``enough`` (m): a caller that only needs to know the shapes are
-    that far apart gets its answer early."""
-    if fs is None:
-        fs = np.empty(27)
-    if bs is None:
-        bs = np.zeros(7, dtype=np.bool_)
+    and ``bs`` (>= 7 bools) are scratch space: the function allocates nothing, because the
+    collision kernels call it from code compiled without reference counting, where numba
+    refuses allocations. The search stops as soon as the bound reaches ``enough`` (m): a caller
+    that only needs to know the shapes are that far apart gets its answer early."""
     v = fs[0:3]
     W = fs[3:15].reshape((4, 3))
     d = fs[15:18]

@@ -80,7 +80,8 @@ def test_lower_bound_matches_coal(hulls, other: str) -> None:
         cab = (Ra @ va.mean(axis=0) + ta) - (Rb @ vb.mean(axis=0) + tb)
         lower = gjk_lower_bound(
             POLYTOPE, Ra, ta, va, 0, len(va), sa, ea, 0.0, 0.0, np.zeros(3),
-            kb, Rb, tb, vb, 0, len(vb), sb, eb, rb, half, half3, cab,
+            kb, Rb, tb, vb, 0, len(vb), sb, eb, rb, half, half3, cab, np.empty(27),
+            np.zeros(7, dtype=np.bool_),
         )  # fmt: skip
         assert lower <= max(d, 0.0) + 1e-9
         if d > 1e-6:
