@@ -55,6 +55,9 @@ _METRIC_KIND = {"l2": 0, "weighted_l2": 0, "l1": 1}
 
 _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 
+#: set once the planner is compiled in this process (see :func:`solve`)
+_COMPILED: list[bool] = []
+
 
 @nb.njit(**_JIT)
 def _distance(a, b, weights, l1):
@@ -263,6 +266,19 @@ def solve(
     l1 = _METRIC_KIND[metric.kind] == 1
     lower = np.asarray(space.lower, dtype=float)
     span = np.asarray(space.upper, dtype=float) - lower
+
+    def run(samples: np.ndarray, k: int) -> tuple[int, int]:
+        return _run(
+            samples, k, X, parent, proven, n, step, weights, l1, base, indices, levers,
+            float(space.resolution), bool(space.continuous), checker._F, checker._I,
+            checker._GF, checker._GI, margin, counters, meet,
+        )  # fmt: skip
+
+    if not _COMPILED:
+        # the first call compiles the planner (tens of seconds on a fresh machine): not out of
+        # the time budget (with no samples it returns at once)
+        run(np.empty((0, dim)), 0)
+        _COMPILED.append(True)
     deadline = time.perf_counter() + time_limit
     batch = 32
     solved = False
@@ -270,11 +286,7 @@ def solve(
         samples = lower + span * rng.random((batch, dim))  # (rng.uniform: 8x slower here)
         k = 0
         while k < batch:
-            code, k = _run(
-                samples, k, X, parent, proven, n, step, weights, l1, base, indices, levers,
-                float(space.resolution), bool(space.continuous), checker._F, checker._I,
-                checker._GF, checker._GI, margin, counters, meet,
-            )  # fmt: skip
+            code, k = run(samples, k)
             if code == _SOLVED:
                 solved = True
                 break
