@@ -21,12 +21,22 @@ log = logging.getLogger(__name__)
 
 DEFAULT_OUT = Path("out") / "demo_solution.json"
 
+#: The planning budget (s). The task stops as soon as its stages are exhausted (a few seconds);
+#: the budget matters on a fresh machine, where compiling the kernels takes about a minute of
+#: the first run (numba caches them on disk for the next).
+DEFAULT_TIMEOUT = 180.0
+
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="tamp demo", description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="solution file to write")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the planning")
-    parser.add_argument("--timeout", type=float, default=60.0, help="planning budget (s)")
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT,
+        help="planning budget (s; the task stops sooner when its stages are exhausted)",
+    )
     parser.add_argument("--port", type=int, default=8080, help="viewer port on 127.0.0.1")
     parser.add_argument("--no-serve", action="store_true", help="plan and write the file only")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
@@ -35,7 +45,7 @@ def main(argv: list[str]) -> int:
     from tasks.demo_motion import plan_demo_solution
 
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    print("planning the demo pick task (first run: about 30 s more to compile kernels) ...")
+    print("planning the demo pick task (first run: about a minute more to compile kernels) ...")
     start = time.perf_counter()
     path = plan_demo_solution(args.out, seed=args.seed, timeout=args.timeout)
     from stages.record import read_solution_file
