@@ -22,7 +22,7 @@ log = logging.getLogger(__name__)
 DEFAULT_OUT = Path("out") / "demo_solution.json"
 
 #: The planning budget (s). The task stops as soon as its stages are exhausted (a few seconds);
-#: the budget matters on a fresh machine, where compiling the kernels takes about a minute of
+#: the budget matters on a fresh machine, where compiling the kernels takes about 90 s of
 #: the first run (numba caches them on disk for the next).
 DEFAULT_TIMEOUT = 180.0
 
@@ -45,7 +45,7 @@ def main(argv: list[str]) -> int:
     from tasks.demo_motion import plan_demo_solution
 
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    print("planning the demo pick task (first run: about a minute more to compile kernels) ...")
+    print("planning the demo pick task (first run: about 90 s more to compile kernels) ...")
     start = time.perf_counter()
     path = plan_demo_solution(args.out, seed=args.seed, timeout=args.timeout)
     from stages.record import read_solution_file
