@@ -144,9 +144,12 @@ def _run(
                 near = _nearest(X[t], n[t], target, weights, l1)
                 d = _distance(X[t, near], target, weights, l1)
                 reach = d <= step
-                f = 1.0 if reach else step / d
+                f = step / d if not reach else 1.0
+                # (reaching, exactly the target: the trees then meet at one state, bit for bit)
                 for i in range(dim):
-                    x_new[i] = X[t, near, i] + f * (target[i] - X[t, near, i])
+                    x_new[i] = (
+                        target[i] if reach else X[t, near, i] + f * (target[i] - X[t, near, i])
+                    )
                 for i in range(dim):
                     qa[indices[i]] = X[t, near, i]
                     qb[indices[i]] = x_new[i]
