@@ -808,8 +808,7 @@ class CollisionChecker:
         """
         continuous = self.continuous if continuous is None else bool(continuous)
         levers, extents = self._levers, self._extent_limits
-        # the spheres prove a state free only with the contact tolerance to spare
-        margin = self.padding + (self.contact_tolerance if continuous else 0.0)
+        margin = self.motion_margin(continuous)
         scratch = self._motion_scratch
         if scratch is None:
             scratch = self._grow_motion_scratch(256)
@@ -867,6 +866,12 @@ class CollisionChecker:
         self.stats.state_checks += int(ctrl[3])
         self.last_motion_proven = bool(ctrl[7])
         return -1.0, int(ctrl[3]), q1, 1.0
+
+    def motion_margin(self, continuous: bool) -> float:
+        """The distance (m) a motion check makes every pair keep: the padding, plus in a
+        continuous check the contact tolerance (the spheres prove a state free only with it to
+        spare)."""
+        return self.padding + (self.contact_tolerance if continuous else 0.0)
 
     def _levers_for(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
         """The lever arms, widened when a prismatic joint is beyond the extension they assume."""

@@ -481,33 +481,29 @@ def evaluate_state(
             bound_w, b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner, o_kind,
             o_X_OW, o_param, o_planes, planes,
         )  # fmt: skip
-        if lower > 0.0:
-            refined[p] = True
-            t_pair[p] = lower / rate if rate > 0.0 else _FAR
-            best_t = min(best_t, t_pair[p])
-            if want_clearance:
-                _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
-            continue
-        if _inner_hit(
-            a, other, p_kind[p], b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes, inner_w
-        ):
-            return COLLIDING, 0.0
-        if use_exact:  # the exact shapes, by compiled GJK
-            # a bound past what would change the answer is not worth iterating for
+        if lower <= 0.0:  # the fine spheres touch
+            if _inner_hit(
+                a, other, p_kind[p], b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes,
+                inner_w,
+            ):  # fmt: skip
+                return COLLIDING, 0.0
+            if not use_exact:
+                undecided[p] = True
+                refined[p] = True
+                t_pair[p] = _FAR  # left to the exact check; the others bound the clearance
+                status = UNDECIDED
+                continue
+            # the exact shapes, by compiled GJK; a bound past what would change the answer is
+            # not worth iterating for
             enough = (min(best_t, 1.0) * rate if rate > 0.0 else 0.0) if want_clearance else 0.0
             lower = exact_pair_lower(p, model, exact, T, bound_w, padding, gfs, gbs, enough)
             if lower <= 0.0:
                 return COLLIDING, 0.0
-            refined[p] = True
-            t_pair[p] = lower / rate if rate > 0.0 else _FAR
-            best_t = min(best_t, t_pair[p])
-            if want_clearance:
-                _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
-            continue
-        undecided[p] = True
-        refined[p] = True
-        t_pair[p] = _FAR  # left to the exact check; the others bound the clearance
-        status = UNDECIDED
+        refined[p] = True  # proven free by spheres or by GJK, with ``lower`` to spare
+        t_pair[p] = lower / rate if rate > 0.0 else _FAR
+        best_t = min(best_t, t_pair[p])
+        if want_clearance:
+            _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
     if not want_clearance:
         return status, 0.0
     # Pass 2: the bound is the smallest t over the pairs. Unrefined pairs only have their

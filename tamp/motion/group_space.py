@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import enum
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,7 +17,18 @@ import numpy as np
 from tamp.core.collision import CollisionChecker
 from tamp.motion.metrics import Metric
 
-__all__ = ["BackendResult", "GroupSpace", "PlanStatus"]
+__all__ = ["BackendResult", "GroupSpace", "PlanStatus", "positive_number"]
+
+
+def positive_number(value: object) -> bool:
+    """Whether ``value`` is a finite number > 0 (not a bool): the check of every time budget,
+    resolution and range a planner takes."""
+    return (
+        not isinstance(value, bool)
+        and isinstance(value, int | float | np.number)
+        and math.isfinite(value)
+        and value > 0
+    )
 
 
 def edge_key(qa: np.ndarray, qb: np.ndarray) -> bytes:

@@ -37,7 +37,7 @@ import numpy as np
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.errors import InputError
 from tamp.motion import est, ompl_adapter, rrt_connect
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
+from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus, positive_number
 from tamp.motion.metrics import make_metric
 
 __all__ = [
@@ -168,15 +168,6 @@ def planner_options(name: str) -> frozenset[str]:
     return table[name][1]
 
 
-def _positive_number(value: object) -> bool:
-    return (
-        not isinstance(value, bool)
-        and isinstance(value, int | float | np.number)
-        and math.isfinite(value)
-        and value > 0
-    )
-
-
 def planning_indices(robot, group: str) -> np.ndarray:
     """Indices in ``q`` of the joints a planner may move: the group's, minus the joints the
     robot config holds fixed."""
@@ -254,15 +245,15 @@ def plan(problem: PlanningProblem) -> PlanResult:
             f"planner {problem.planner!r} has no option(s) {', '.join(sorted(unknown))}; "
             f"options: {', '.join(sorted(allowed)) or '(none)'}"
         )
-    if not _positive_number(problem.time_limit):
+    if not positive_number(problem.time_limit):
         raise InputError(
             f"time_limit must be a positive number of seconds, got {problem.time_limit!r}"
         )
-    if not _positive_number(problem.resolution):
+    if not positive_number(problem.resolution):
         raise InputError(
             f"resolution must be a positive length in metres, got {problem.resolution!r}"
         )
-    if not _positive_number(problem.simplify_time):
+    if not positive_number(problem.simplify_time):
         raise InputError(
             f"simplify_time must be a positive number of seconds, got {problem.simplify_time!r}"
         )

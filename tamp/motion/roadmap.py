@@ -19,7 +19,7 @@ import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.errors import InputError
-from tamp.motion.group_space import GroupSpace, PlanStatus
+from tamp.motion.group_space import GroupSpace, PlanStatus, positive_number
 from tamp.motion.metrics import make_metric
 from tamp.motion.ompl_adapter import _OMPL_LOCK, OmplSpace, _ompl, simplify_path
 from tamp.motion.planning import PlanResult, PlanStats, planning_indices
@@ -47,12 +47,7 @@ class Roadmap:
         robot = checker.robot
         indices = planning_indices(robot, group)
         base = robot.check_q(base, "roadmap base")
-        if (
-            isinstance(resolution, bool)
-            or not isinstance(resolution, int | float | np.number)
-            or not math.isfinite(resolution)
-            or resolution <= 0
-        ):
+        if not positive_number(resolution):
             raise InputError(
                 f"roadmap resolution must be a positive length (m), got {resolution!r}"
             )
@@ -107,12 +102,7 @@ class Roadmap:
     ) -> PlanResult:
         """Plan from ``start`` to any of ``goals`` (full joint vectors) on the roadmap."""
         ob, _, _ = _ompl()
-        if (
-            isinstance(time_limit, bool)
-            or not isinstance(time_limit, int | float | np.number)
-            or not math.isfinite(time_limit)
-            or time_limit <= 0
-        ):
+        if not positive_number(time_limit):
             raise InputError(f"query time_limit must be positive seconds, got {time_limit!r}")
         robot = self.checker.robot
         space = self.space

@@ -32,7 +32,13 @@ import numpy as np
 
 from tamp.core import collision_kernels as kernels
 from tamp.errors import InputError
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus, edge_key
+from tamp.motion.group_space import (
+    BackendResult,
+    GroupSpace,
+    PlanStatus,
+    edge_key,
+    positive_number,
+)
 
 __all__ = ["OPTIONS", "solve"]
 
@@ -105,7 +111,8 @@ def _run(
 
     Trees: ``X[t, :n[t]]`` nodes, ``parent[t]`` (-1 for a root), ``proven[t]`` whether the edge
     to the parent was proven free continuously; tree 0 grows from the start, tree 1 from the
-    goals. ``counters``: the tree to extend next, then motion checks and states checked."""
+    goals. ``counters``: the tree to extend next, motion checks and states checked so far,
+    and the slack (the most nodes one iteration can add to a tree)."""
     model = kernels._unpack(F, I)
     exact = kernels._unpack_exact(GF, GI)
     work = kernels._scratch(model)
@@ -123,8 +130,6 @@ def _run(
     qb = base.copy()
     dim = X.shape[2]
     cap = X.shape[1]
-    # the most nodes one iteration adds to a tree: the extension, then a connection of at most
-    # the space's extent in range-long steps (the caller sets the slack)
     slack = counters[3]
     x_new = np.empty(dim)
     target = np.empty(dim)
@@ -144,12 +149,11 @@ def _run(
                 near = _nearest(X[t], n[t], target, weights, l1)
                 d = _distance(X[t, near], target, weights, l1)
                 reach = d <= step
-                f = step / d if not reach else 1.0
                 # (reaching, exactly the target: the trees then meet at one state, bit for bit)
                 for i in range(dim):
-                    x_new[i] = (
-                        target[i] if reach else X[t, near, i] + f * (target[i] - X[t, near, i])
-                    )
+                    x_new[i] = target[i]
+                    if not reach:
+                        x_new[i] = X[t, near, i] + step / d * (target[i] - X[t, near, i])
                 for i in range(dim):
                     qa[indices[i]] = X[t, near, i]
                     qb[indices[i]] = x_new[i]
@@ -238,12 +242,7 @@ def solve(
     metric = space.metric
     extent = metric.distance(space.lower, space.upper)
     step = options.get("range", RANGE_FRACTION * extent)
-    if (
-        isinstance(step, bool)
-        or not isinstance(step, int | float | np.number)
-        or not math.isfinite(step)
-        or step <= 0
-    ):
+    if not positive_number(step):
         raise InputError(f"planner {name!r} option range must be a finite number > 0, got {step!r}")
     step = float(step)
     checker = space.checker
@@ -253,9 +252,11 @@ def solve(
     # the lever arms for every joint value the planner can reach (prismatic joints widened)
     q_low, q_high = space.full(space.lower), space.full(space.upper)
     levers = np.array(checker._levers_for(q_low, q_high), dtype=float)  # (writeable)
-    margin = checker.padding + (checker.contact_tolerance if space.continuous else 0.0)
+    margin = checker.motion_margin(space.continuous)
+    # the most nodes one iteration adds to a tree: the extension, then a connection of at most
+    # the space's extent in range-long steps
     slack = math.ceil(extent / step) + 4
-    cap = max(256, 4 * slack, len(x_goals) + 4 * slack)
+    cap = max(256, len(x_goals) + 4 * slack)
     X = np.empty((2, cap, dim))
     parent = np.full((2, cap), -1, dtype=np.int64)
     proven = np.zeros((2, cap), dtype=np.bool_)
