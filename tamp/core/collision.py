@@ -859,9 +859,8 @@ class CollisionChecker:
                 self.stats.state_checks += int(ctrl[3])
                 return t, int(ctrl[3]), q, before(t)
             code, t = kernels.check_motion_ca(
-                q0, q1, rates, steps, self._F, self._I, self._GF, self._GI, margin, found, queue,
-                ivals,
-                ctrl, tcur, undecided, out,
+                q0, q1, rates, levers, steps, self._F, self._I, self._GF, self._GI, margin, found,
+                queue, ivals, ctrl, tcur, undecided, out,
             )  # fmt: skip
         self.stats.state_checks += int(ctrl[3])
         self.last_motion_proven = bool(ctrl[7])

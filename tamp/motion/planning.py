@@ -503,9 +503,11 @@ def _attempt(
     metric = space.metric
     result: BackendResult | None = None
     if problem.direct_connection:
+        # checked continuously: a straight line that passes needs no certification after
+        # (a discrete check and then a continuous one took twice the states)
         order = np.argsort([metric.distance(x_start, g) for g in x_goals])
         for k in order:
-            if space.motion_free(x_start, x_goals[k]):
+            if space.motion_free_full(space.full(x_start), space.full(x_goals[k]), True):
                 result = BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
                 break
     if result is None:

@@ -273,3 +273,55 @@ def test_bad_input_is_refused(panda: RobotModel) -> None:
         CollisionChecker(panda, Scene([_box("panda_hand", (0.1, 0.1, 0.1), (1, 1, 1))]))
     with pytest.raises(InputError, match="resolution"):
         checker.check_motion(panda.neutral(), panda.neutral(), resolution=0.0)
+
+
+def test_body_speed_bounds_hold_along_motions(panda: RobotModel, clutter: Scene) -> None:
+    """The tighter travel bound the motion checks use against world obstacles: within ``s``
+    of a state, no sampled point of a body (on its outer spheres' surfaces) moves farther
+    than ``s V + s^2 C / 2`` from where it is at the state, V and C from
+    ``kernels.body_speed_bounds``; and the bound is tighter than the lever-arm bound for most
+    bodies (else it would not be worth computing)."""
+    checker = CollisionChecker(panda, clutter)
+    rng = np.random.default_rng(5)
+    n_bodies = len(checker._b_joint)
+    local = []
+    for b in range(n_bodies):
+        rows = checker._outer[checker._b_outer[b] : checker._b_outer[b + 1]]
+        u = rng.normal(size=(len(rows), 8, 3))
+        u /= np.linalg.norm(u, axis=2, keepdims=True)
+        local.append((rows[:, None, :3] + rows[:, None, 3:] * u).reshape(-1, 3))
+
+    def world(q: np.ndarray) -> list[np.ndarray]:
+        T = np.empty((panda.nq, 4, 4))
+        kernels.joint_poses(
+            q, checker._j_parent, checker._j_place, checker._j_axis, checker._j_kind, T
+        )
+        return [
+            pts @ T[j, :3, :3].T + T[j, :3, 3]
+            for j, pts in zip(checker._b_joint, local, strict=True)
+        ]
+
+    bounds = np.zeros((n_bodies, 2))
+    travel = np.zeros(len(checker._p_a))
+    tighter = checked = 0
+    for _ in range(25):
+        q0 = panda.sample_q(rng)
+        q1 = np.clip(q0 + rng.normal(0.0, 0.6, panda.nq), panda.lower, panda.upper)
+        t = rng.random()
+        kernels.body_speed_bounds(q0, q1, t, checker._levers, checker._F, checker._I, bounds)
+        kernels.pair_travel(q0, q1, checker._levers, checker._F, checker._I, travel)
+        here = world(q0 + t * (q1 - q0))
+        for s in np.linspace(-t, 1.0 - t, 21):
+            there = world(q0 + (t + s) * (q1 - q0))
+            for b in range(n_bodies):
+                if checker._b_joint[b] < 0:
+                    continue
+                V, C = bounds[b]
+                moved = np.linalg.norm(there[b] - here[b], axis=1).max()
+                assert moved <= abs(s) * V + 0.5 * s * s * C + 1e-9, (b, s)
+        for b in range(n_bodies):
+            against_world = (checker._p_a == b) & (checker._p_kind == 0)
+            if checker._b_joint[b] >= 0 and against_world.any():
+                checked += 1
+                tighter += bounds[b, 0] < travel[against_world][0]
+    assert tighter > checked / 2
