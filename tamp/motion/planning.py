@@ -505,13 +505,16 @@ def _attempt(
     if problem.direct_connection:
         # checked continuously: a straight line that passes needs no certification after
         # (a discrete check and then a continuous one took twice the states)
-        order = np.argsort([metric.distance(x_start, g) for g in x_goals])
+        order = (
+            [0] if len(x_goals) == 1 else np.argsort([metric.distance(x_start, g) for g in x_goals])
+        )
         for k in order:
             if space.motion_free_full(space.full(x_start), space.full(x_goals[k]), True):
                 result = BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
                 break
     if result is None:
-        rng = np.random.default_rng(problem.seed)
+        # (the generator default_rng builds, without its argument checks: 10 us of a plan)
+        rng = np.random.Generator(np.random.PCG64(problem.seed))
         result = backend(
             space,
             x_start,
@@ -545,7 +548,7 @@ def _attempt(
     simplify_time = time.perf_counter() - t1
     # which goal the path ends at
     end = path_x[-1]
-    goal_k = int(np.argmin([metric.distance(end, g) for g in x_goals]))
+    goal_k = 0 if len(x_goals) == 1 else int(np.argmin([metric.distance(end, g) for g in x_goals]))
     status = result.status
     # Planners stop within a threshold of the goal, and a weighted metric's scaling rounds the
     # ends: make both exact (the start for every status), checking any edge that changes.
@@ -558,6 +561,7 @@ def _attempt(
     ends_changed = ends_changed or changed
     if not ok:
         status = PlanStatus.APPROXIMATE
+    unchanged = not simplified and not ends_changed  # (then the length is the one measured)
     return _Attempt(
         status,
         path_x,
@@ -565,7 +569,7 @@ def _attempt(
         result.tree_size,
         simplify_time,
         length_before,
-        metric.path_length(path_x),
+        length_before if unchanged else metric.path_length(path_x),
         result.message,
         certified=simplified and not ends_changed,
     )
