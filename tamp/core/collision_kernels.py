@@ -300,7 +300,10 @@ def _dist3(A, i, B, j):
 
 
 _FAR = 1e9
-_REFINE = 8  # at most this many pairs refined for a state's clearance
+# at most this many pairs refined for a state's clearance: with the speed bound the sphere gaps
+# already rank the pairs well, and on MotionBenchMaker's motions 4 took 4-5 % less time than 8 in
+# discrete checks and 12 % less in continuous ones (3 % more states); 2 and 3 were no faster
+_REFINE = 4
 
 
 # The helpers below take the arrays they read one by one: unpacking the model tuple in a
