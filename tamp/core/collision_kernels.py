@@ -62,6 +62,7 @@ import numba as nb
 import numpy as np
 
 from tamp.core import gjk_kernels as gk
+from tamp.core import jit_cache
 
 FREE = 0
 COLLIDING = 1
@@ -1263,3 +1264,7 @@ def exact_pair_lower(p, model, exact, T, bound_w, padding, fs, bs, enough):
             o_gparam[other, 1], o_gparam[other, 2:5], cab, fs, bs, enough + padding,
         )  # fmt: skip
     return d - padding
+
+
+# compiled code above calls other modules' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (gk,))

@@ -19,6 +19,7 @@ import math
 import numba as nb
 import numpy as np
 
+from tamp.core import collision_kernels, jit_cache
 from tamp.core.collision_kernels import joint_poses
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
@@ -338,3 +339,7 @@ def frame_poses_batch(Q, j_parent, j_place, j_axis, j_kind, joint, X_JF, out):
     for i in range(Q.shape[0]):
         joint_poses(Q[i], j_parent, j_place, j_axis, j_kind, T)
         frame_pose(T, joint, X_JF, out[i])
+
+
+# compiled code above calls collision_kernels' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (collision_kernels, collision_kernels.gk))

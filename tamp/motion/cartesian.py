@@ -33,6 +33,7 @@ from collections.abc import Sequence
 import numba as nb
 import numpy as np
 
+from tamp.core import collision_kernels, jit_cache
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.core.collision_kernels import joint_poses
 from tamp.core.kinematics import frame_pose
@@ -435,3 +436,7 @@ def cartesian_relative(
         X_goal[:3, 3] = X_start[:3, 3] + R0 @ v
         X_goal[:3, :3] = R0 @ _exp3(w)
     return cartesian_path(robot, checker, q0, X_goal, frame=frame, **options)
+
+
+# compiled code above calls collision_kernels' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (collision_kernels, collision_kernels.gk))

@@ -31,6 +31,7 @@ import numba as nb
 import numpy as np
 
 from tamp.core import collision_kernels as kernels
+from tamp.core import jit_cache
 from tamp.errors import InputError
 from tamp.motion.group_space import (
     BackendResult,
@@ -333,3 +334,7 @@ def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray):
     proven2 = np.zeros((2, 2 * cap), dtype=np.bool_)
     proven2[:, :cap] = proven
     return X2, parent2, proven2
+
+
+# compiled code above calls other modules' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (kernels, kernels.gk))

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from tamp.core import collision_kernels, jit_cache
 from tamp.core.collision import CollisionChecker
 from tamp.core.collision_kernels import joint_poses
 from tamp.errors import InputError
@@ -546,3 +547,7 @@ def distance_model_for(checker: CollisionChecker) -> SignedDistanceModel:
     if model is None:
         model = _MODELS[checker] = SignedDistanceModel(checker)
     return model
+
+
+# compiled code above calls collision_kernels' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (collision_kernels, collision_kernels.gk))
