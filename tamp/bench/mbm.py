@@ -138,7 +138,13 @@ def _summary(rows: list[dict]) -> dict:
 
 
 def run_problem(
-    problem: MBMProblem, *, planner: str, time_limit: float, seed: int, validate: bool = True
+    problem: MBMProblem,
+    *,
+    planner: str,
+    time_limit: float,
+    seed: int,
+    validate: bool = True,
+    direct_connection: bool = True,
 ) -> dict:
     """Plan one problem and check its path; returns a row of figures."""
     robot = mbm_robot()
@@ -147,7 +153,13 @@ def run_problem(
     goals = [problem.full_q(robot, g) for g in problem.goals]
     valid = checker.is_valid_exact(start) and any(checker.is_valid_exact(g) for g in goals)
     request = PlanningProblem(
-        checker, start, goals, planner=planner, time_limit=time_limit, seed=seed + problem.index
+        checker,
+        start,
+        goals,
+        planner=planner,
+        time_limit=time_limit,
+        seed=seed + problem.index,
+        direct_connection=direct_connection,
     )
     t0 = time.perf_counter()
     result = plan(request)
@@ -189,7 +201,11 @@ def run(
             f"no MotionBenchMaker problems found in {data or benchmarks_dir() / 'mbm'}"
         )
     first = next(problems for problems in problem_sets.values() if problems)[0]
-    run_problem(first, planner=planner, time_limit=time_limit, seed=seed, validate=False)  # compile
+    # compile (or load) everything first, the planner too: a straight line would skip it
+    run_problem(
+        first, planner=planner, time_limit=time_limit, seed=seed, validate=False,
+        direct_connection=False,
+    )  # fmt: skip
     per_set: dict[str, dict] = {}
     rows_all: list[dict] = []
     for name, problems in problem_sets.items():
