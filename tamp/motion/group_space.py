@@ -89,6 +89,14 @@ class GroupSpace:
             return False
         return self.checker.is_valid(self.full(x))
 
+    def is_valid_full(self, q: np.ndarray) -> bool:
+        """:meth:`is_valid` for a full joint vector already validated (a contiguous float array
+        of finite values, the base's values outside the group)."""
+        x = q[self.indices]
+        if (x < self.lower).any() or (x > self.upper).any():
+            return False
+        return self.checker.is_valid_unchecked(q)
+
     def motion_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Is the straight motion from ``xa`` (assumed free) to ``xb`` free?"""
         return self.motion_free_full(self.full(xa), self.full(xb), self.continuous)

@@ -294,7 +294,8 @@ def plan(problem: PlanningProblem) -> PlanResult:
             **kw,
         )
 
-    if not space.is_valid(start[indices]):
+    # (start and goals are validated full vectors: no second validation, no copies)
+    if not space.is_valid_full(start):
         return PlanResult(
             PlanStatus.INVALID_START,
             None,
@@ -305,7 +306,7 @@ def plan(problem: PlanningProblem) -> PlanResult:
     valid_goals: list[int] = []
     reasons = []
     for k, goal in enumerate(goals):
-        if space.is_valid(goal[indices]):
+        if space.is_valid_full(goal):
             valid_goals.append(k)
         else:
             reasons.append(f"goal {k} {_describe_invalid(checker, space, goal)}")

@@ -318,9 +318,12 @@ def solve(
     # tells which goal the path ends at)
     path = head + tail[1:]
     flags = head_flags + tail_flags
-    for a, b, ok in zip(path[:-1], path[1:], flags, strict=True):
-        if ok:  # certification need not check it again
-            space.proven.add(edge_key(space.full(a), space.full(b)))
+    if any(flags):  # the edges certification need not check again
+        full = np.tile(base, (len(path), 1))
+        full[:, indices] = path
+        for k, ok in enumerate(flags):
+            if ok:
+                space.proven.add(edge_key(full[k], full[k + 1]))
     return BackendResult(PlanStatus.EXACT, path, tree_size)
 
 
