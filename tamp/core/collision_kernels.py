@@ -407,6 +407,17 @@ def _remember(p, t, tau, cache_t, cache_tau, cache_ok):
 
 
 @nb.njit(**_INLINE)
+def world_axis(T, j, j_axis):
+    """Joint ``j``'s axis in the world frame at the joint poses ``T`` (a unit vector)."""
+    ux, uy, uz = j_axis[j, 0], j_axis[j, 1], j_axis[j, 2]
+    return (
+        T[j, 0, 0] * ux + T[j, 0, 1] * uy + T[j, 0, 2] * uz,
+        T[j, 1, 0] * ux + T[j, 1, 1] * uy + T[j, 1, 2] * uz,
+        T[j, 2, 0] * ux + T[j, 2, 1] * uy + T[j, 2, 2] * uz,
+    )
+
+
+@nb.njit(**_INLINE)
 def _joint_twists(q0, q1, T, j_parent, j_axis, j_kind, twists):
     """For every joint frame j, the motion's angular velocity ``twists[j, :3]`` (rad per unit
     of the motion's fraction, world frame) and ``twists[j, 3:]``, the sum over the joints up
@@ -419,12 +430,9 @@ def _joint_twists(q0, q1, T, j_parent, j_axis, j_kind, twists):
         dq = q1[j] - q0[j]
         if dq == 0.0:
             continue
-        R = T[j]
-        ax = R[0, 0] * j_axis[j, 0] + R[0, 1] * j_axis[j, 1] + R[0, 2] * j_axis[j, 2]
-        ay = R[1, 0] * j_axis[j, 0] + R[1, 1] * j_axis[j, 1] + R[1, 2] * j_axis[j, 2]
-        az = R[2, 0] * j_axis[j, 0] + R[2, 1] * j_axis[j, 1] + R[2, 2] * j_axis[j, 2]
+        ax, ay, az = world_axis(T, j, j_axis)
         if j_kind[j] == 0:
-            ox, oy, oz = R[0, 3], R[1, 3], R[2, 3]
+            ox, oy, oz = T[j, 0, 3], T[j, 1, 3], T[j, 2, 3]
             twists[j, 0] += dq * ax
             twists[j, 1] += dq * ay
             twists[j, 2] += dq * az
@@ -438,33 +446,40 @@ def _joint_twists(q0, q1, T, j_parent, j_axis, j_kind, twists):
 
 
 @nb.njit(**_INLINE)
+def _body_speed(a, b_joint, b_bound, bound_w, twists, speed):
+    """Body ``a``'s speed bound V at this state and ``C / (2 V)`` into ``speed[a, :2]`` from
+    the joint twists and the motion's C in ``speed[a, 2]`` (see the module's notes); inf and 0
+    where the state gives no bound (a body fixed in the world, or moved by a prismatic joint)."""
+    j = b_joint[a]
+    V = math.inf
+    if j >= 0 and speed[a, 2] < math.inf:
+        wx, wy, wz = twists[j, 0], twists[j, 1], twists[j, 2]
+        cx, cy, cz = bound_w[a, 0], bound_w[a, 1], bound_w[a, 2]
+        vx = wy * cz - wz * cy - twists[j, 3]
+        vy = wz * cx - wx * cz - twists[j, 4]
+        vz = wx * cy - wy * cx - twists[j, 5]
+        V = math.sqrt(vx * vx + vy * vy + vz * vz)
+        V += math.sqrt(wx * wx + wy * wy + wz * wz) * b_bound[a, 3]
+    if 1e-12 < V < math.inf:
+        speed[a, 0] = V
+        speed[a, 1] = 0.5 * speed[a, 2] / V
+    else:
+        speed[a, 0] = math.inf
+        speed[a, 1] = 0.0
+
+
+@nb.njit(**_INLINE)
 def _stretch(gap, rate, kind, a, b_joint, b_bound, bound_w, twists, speed):
     """The fraction of the motion over which a pair ``gap`` apart (m) stays apart: ``gap /
     rate`` and, against a world obstacle (``kind`` 0), the bound from body ``a``'s speed at
-    this state (see the module's notes). ``speed[a]`` holds (V, C / (2 V), C) for the body,
-    V < 0 until this state computes it; the motion's C (``speed[a, 2]``) is inf when a
-    prismatic joint moves the body (no bound from the state then)."""
+    this state, whichever is longer. ``speed[a, 0]`` < 0 until this state needs the body's
+    speed (:func:`_body_speed`)."""
     if rate <= 0.0:
         return _FAR
     if kind != 0:
         return gap / rate
     if speed[a, 0] < 0.0:
-        j = b_joint[a]
-        V = math.inf
-        if j >= 0 and speed[a, 2] < math.inf:
-            wx, wy, wz = twists[j, 0], twists[j, 1], twists[j, 2]
-            cx, cy, cz = bound_w[a, 0], bound_w[a, 1], bound_w[a, 2]
-            vx = wy * cz - wz * cy - twists[j, 3]
-            vy = wz * cx - wx * cz - twists[j, 4]
-            vz = wx * cy - wy * cx - twists[j, 5]
-            V = math.sqrt(vx * vx + vy * vy + vz * vz)
-            V += math.sqrt(wx * wx + wy * wy + wz * wz) * b_bound[a, 3]
-        if 1e-12 < V < math.inf:
-            speed[a, 0] = V
-            speed[a, 1] = 0.5 * speed[a, 2] / V
-        else:
-            speed[a, 0] = math.inf
-            speed[a, 1] = 0.0
+        _body_speed(a, b_joint, b_bound, bound_w, twists, speed)
     r = speed[a, 0] + speed[a, 1] * gap
     return gap / (r if r < rate else rate)
 
@@ -837,26 +852,24 @@ def check_motion_ca(
     model = _unpack(F, I)
     exact = _unpack_exact(GF, GI)
     clock = np.zeros(1, dtype=np.int64)
-    work = _scratch(model)
-    body_accelerations(q0, q1, levers, model[0], model[3], model[4], work[18])
     return _check_motion_core(
-        q0, q1, rates, steps, model, exact, GF[0] > 0.0, padding, found, queue, ivals, ctrl,
-        tcur, undecided, out, work, clock,
+        q0, q1, rates, levers, steps, model, exact, GF[0] > 0.0, padding, found, queue, ivals,
+        ctrl, tcur, undecided, out, _scratch(model), clock,
     )  # fmt: skip
 
 
 @nb.njit(**_NO_REFCOUNT)
 def _check_motion_core(
-    q0, q1, rates, steps, model, exact, use_exact, padding, found, queue, ivals, ctrl, tcur,
-    undecided, out, work, clock,
+    q0, q1, rates, levers, steps, model, exact, use_exact, padding, found, queue, ivals, ctrl,
+    tcur, undecided, out, work, clock,
 ):  # fmt: skip
     """:func:`check_motion_ca` on an unpacked model and caller-held scratch: ``work`` is
     :func:`_scratch`'s tuple, kept across motions by a compiled caller, and ``clock`` (1,) a
     state counter that only grows while ``work`` is in use (it stamps the fine-sphere centres
-    each state computes, so a later state never takes an earlier state's for its own).
-    ``work[18][:, 2]`` must hold this motion's :func:`body_accelerations`."""
+    each state computes, so a later state never takes an earlier state's for its own)."""
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
      top_p, cache_t, cache_tau, cache_ok, q, twists, speed) = work  # fmt: skip
+    body_accelerations(q0, q1, levers, model[0], model[3], model[4], speed)
     while True:
         phase = ctrl[_PHASE]
         if phase == _PHASE_START:
@@ -958,11 +971,8 @@ def motion_rates(q0, q1, levers, model, rates):
             dq = abs(q1[i] - q0[i])
             lever = levers[b, i]
             if lever > 0.0 and j_kind[i] == 0:
-                A = T[i]
-                ax = A[0, 0] * j_axis[i, 0] + A[0, 1] * j_axis[i, 1] + A[0, 2] * j_axis[i, 2]
-                ay = A[1, 0] * j_axis[i, 0] + A[1, 1] * j_axis[i, 1] + A[1, 2] * j_axis[i, 2]
-                az = A[2, 0] * j_axis[i, 0] + A[2, 1] * j_axis[i, 1] + A[2, 2] * j_axis[i, 2]
-                dx, dy, dz = cx - A[0, 3], cy - A[1, 3], cz - A[2, 3]
+                ax, ay, az = world_axis(T, i, j_axis)
+                dx, dy, dz = cx - T[i, 0, 3], cy - T[i, 1, 3], cz - T[i, 2, 3]
                 px = dy * az - dz * ay
                 py = dz * ax - dx * az
                 pz = dx * ay - dy * ax
@@ -1055,12 +1065,10 @@ def body_speed_bounds(q0, q1, t, levers, F, I, out):
     for j in range(q0.shape[0]):
         q[j] = q0[j] + t * (q1[j] - q0[j])
     joint_poses(q, model[0], model[1], model[2], model[3], T)
-    for b in range(model[4].shape[0]):
-        _to_world_rows(T, model[4][b], model[5], b, b + 1, bound_w)
-        speed[b, 0] = -1.0
     _joint_twists(q0, q1, T, model[0], model[2], model[3], twists)
     for b in range(model[4].shape[0]):
-        _stretch(1.0, 1.0, 0, b, model[4], model[5], bound_w, twists, speed)
+        _to_world_rows(T, model[4][b], model[5], b, b + 1, bound_w)
+        _body_speed(b, model[4], model[5], bound_w, twists, speed)
         out[b, 0] = speed[b, 0]
         out[b, 1] = speed[b, 2]
 
@@ -1129,14 +1137,13 @@ def motion_compiled(
     steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
     if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
         return -1, -1.0, steps
-    body_accelerations(q0, q1, levers, model[0], model[3], model[4], work[18])
     cache_ok = work[15]
     for p in range(cache_ok.shape[0]):  # the pair cache holds for one motion only
         cache_ok[p] = False
     motion_start(steps, False, found, queue, ctrl, tcur, continuous)
     code, t = _check_motion_core(
-        q0, q1, rates, steps, model, exact, True, padding, found, queue, ivals, ctrl, tcur,
-        undecided, out, work, clock,
+        q0, q1, rates, levers, steps, model, exact, True, padding, found, queue, ivals, ctrl,
+        tcur, undecided, out, work, clock,
     )  # fmt: skip
     return code, t, steps
 

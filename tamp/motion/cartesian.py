@@ -35,7 +35,7 @@ import numpy as np
 
 from tamp.core import collision_kernels, jit_cache
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
-from tamp.core.collision_kernels import joint_poses
+from tamp.core.collision_kernels import joint_poses, world_axis
 from tamp.core.kinematics import frame_pose
 from tamp.core.robot_model import RobotModel
 from tamp.core.transforms import as_pose
@@ -171,9 +171,7 @@ def _track(
                         J[r, i] = 0.0
                     continue
                 R = T[i]
-                ax = R[0, 0] * j_axis[i, 0] + R[0, 1] * j_axis[i, 1] + R[0, 2] * j_axis[i, 2]
-                ay = R[1, 0] * j_axis[i, 0] + R[1, 1] * j_axis[i, 1] + R[1, 2] * j_axis[i, 2]
-                az = R[2, 0] * j_axis[i, 0] + R[2, 1] * j_axis[i, 1] + R[2, 2] * j_axis[i, 2]
+                ax, ay, az = world_axis(T, i, j_axis)
                 if j_kind[i] == 0:
                     dx = X[0, 3] - R[0, 3]
                     dy = X[1, 3] - R[1, 3]

@@ -83,19 +83,18 @@ class GroupSpace:
         q[self.indices] = x
         return q
 
+    def within_limits(self, x: np.ndarray) -> bool:
+        """Whether group vector ``x`` is within the joint limits."""
+        return not ((x < self.lower).any() or (x > self.upper).any())
+
     def is_valid(self, x: np.ndarray) -> bool:
         """Collision-free and within limits."""
-        if (x < self.lower).any() or (x > self.upper).any():
-            return False
-        return self.checker.is_valid(self.full(x))
+        return self.within_limits(x) and self.checker.is_valid(self.full(x))
 
     def is_valid_full(self, q: np.ndarray) -> bool:
         """:meth:`is_valid` for a full joint vector already validated (a contiguous float array
         of finite values, the base's values outside the group)."""
-        x = q[self.indices]
-        if (x < self.lower).any() or (x > self.upper).any():
-            return False
-        return self.checker.is_valid_unchecked(q)
+        return self.within_limits(q[self.indices]) and self.checker.is_valid_unchecked(q)
 
     def motion_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Is the straight motion from ``xa`` (assumed free) to ``xb`` free?"""

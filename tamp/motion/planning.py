@@ -504,13 +504,13 @@ def _attempt(
     metric = space.metric
     result: BackendResult | None = None
     if problem.direct_connection:
-        # checked continuously: a straight line that passes needs no certification after
+        # certified at once (continuously): a straight line that passes needs no second check
         # (a discrete check and then a continuous one took twice the states)
         order = (
             [0] if len(x_goals) == 1 else np.argsort([metric.distance(x_start, g) for g in x_goals])
         )
         for k in order:
-            if space.motion_free_full(space.full(x_start), space.full(x_goals[k]), True):
+            if space.certified_free(x_start, x_goals[k]):
                 result = BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
                 break
     if result is None:

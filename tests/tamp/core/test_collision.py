@@ -171,6 +171,27 @@ def test_motions_called_free_are_free_under_a_dense_exact_check(
     assert free > 20 and colliding > 10
 
 
+def _sphere_surface_points(checker: CollisionChecker, rng: np.random.Generator) -> list:
+    """Per body, points (n, 3) in its joint frame: 8 on the surface of each outer sphere."""
+    local = []
+    for b in range(len(checker._b_joint)):
+        rows = checker._outer[checker._b_outer[b] : checker._b_outer[b + 1]]
+        u = rng.normal(size=(len(rows), 8, 3))
+        u /= np.linalg.norm(u, axis=2, keepdims=True)
+        local.append((rows[:, None, :3] + rows[:, None, 3:] * u).reshape(-1, 3))
+    return local
+
+
+def _world_points(checker: CollisionChecker, local: list, q: np.ndarray) -> list[np.ndarray]:
+    """The points of :func:`_sphere_surface_points` in the world frame at ``q``."""
+    T = np.empty((len(q), 4, 4))
+    kernels.joint_poses(q, checker._j_parent, checker._j_place, checker._j_axis, checker._j_kind, T)
+    return [
+        pts if j < 0 else pts @ T[j, :3, :3].T + T[j, :3, 3]
+        for j, pts in zip(checker._b_joint, local, strict=True)
+    ]
+
+
 def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene) -> None:
     """Conservative advancement's premise: between any two states of a motion, the distance
     of two points on the two bodies of a checked pair (or of a body point and a fixed world
@@ -178,25 +199,10 @@ def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene
     between them. Points are sampled on the bodies' bounding-sphere surfaces."""
     checker = CollisionChecker(panda, clutter)
     rng = np.random.default_rng(3)
-    n_bodies = len(checker._b_joint)
-    local = []  # per body, points (n, 3) in its joint frame
-    for b in range(n_bodies):
-        rows = checker._outer[checker._b_outer[b] : checker._b_outer[b + 1]]
-        u = rng.normal(size=(len(rows), 8, 3))
-        u /= np.linalg.norm(u, axis=2, keepdims=True)
-        local.append((rows[:, None, :3] + rows[:, None, 3:] * u).reshape(-1, 3))
+    local = _sphere_surface_points(checker, rng)
 
     def world(q: np.ndarray) -> list[np.ndarray]:
-        T = np.empty((panda.nq, 4, 4))
-        kernels.joint_poses(
-            q, checker._j_parent, checker._j_place, checker._j_axis, checker._j_kind, T
-        )
-        return [
-            pts
-            if checker._b_joint[b] < 0
-            else pts @ T[checker._b_joint[b], :3, :3].T + T[checker._b_joint[b], :3, 3]
-            for b, pts in enumerate(local)
-        ]
+        return _world_points(checker, local, q)
 
     rates = np.zeros(len(checker._p_a))
     for _ in range(25):
@@ -284,22 +290,10 @@ def test_body_speed_bounds_hold_along_motions(panda: RobotModel, clutter: Scene)
     checker = CollisionChecker(panda, clutter)
     rng = np.random.default_rng(5)
     n_bodies = len(checker._b_joint)
-    local = []
-    for b in range(n_bodies):
-        rows = checker._outer[checker._b_outer[b] : checker._b_outer[b + 1]]
-        u = rng.normal(size=(len(rows), 8, 3))
-        u /= np.linalg.norm(u, axis=2, keepdims=True)
-        local.append((rows[:, None, :3] + rows[:, None, 3:] * u).reshape(-1, 3))
+    local = _sphere_surface_points(checker, rng)
 
     def world(q: np.ndarray) -> list[np.ndarray]:
-        T = np.empty((panda.nq, 4, 4))
-        kernels.joint_poses(
-            q, checker._j_parent, checker._j_place, checker._j_axis, checker._j_kind, T
-        )
-        return [
-            pts @ T[j, :3, :3].T + T[j, :3, 3]
-            for j, pts in zip(checker._b_joint, local, strict=True)
-        ]
+        return _world_points(checker, local, q)
 
     bounds = np.zeros((n_bodies, 2))
     travel = np.zeros(len(checker._p_a))
