@@ -682,6 +682,10 @@ def _scratch(model):
         np.empty(J),
         np.zeros((J, 6)),  # joint twists
         np.zeros((B, 3)),  # body speeds
+        np.empty((J, 4)),  # motion_rates: the joints' world axes and steps
+        np.empty((B, J)),  # motion_rates: each joint's share of a body's travel
+        np.empty(B),  # motion_rates: the bodies' travel
+        np.empty(J, dtype=np.int64),  # motion_rates: chain marks
     )
 
 
@@ -696,7 +700,8 @@ def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecide
     exact = _unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok, _, twists, speed) = _scratch(model)  # fmt: skip
+     top_p, cache_t, cache_tau, cache_ok, _, twists, speed, _, _, _,
+     _) = _scratch(model)  # fmt: skip
     rates = np.zeros(model[18].shape[0])
     n = Q.shape[0]
     for i in range(n):
@@ -721,7 +726,7 @@ MOTION_BAD_INPUT = 4
 
 # ctrl fields of the resumable motion check
 _NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS, _PROVEN = 0, 1, 2, 3, 4, 5, 6, 7
-_PHASE_START, _PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = 0, 1, 2, 3
+_PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = 1, 2, 3
 
 
 @nb.njit(**_JIT)
@@ -741,11 +746,11 @@ def motion_start(steps, ordered, found, queue, ctrl, tcur, continuous=True):
     ctrl[_CHECKED] = 0
     ctrl[_N_IVALS] = 0
     ctrl[_PROVEN] = 0
-    # the start state is assumed free; a continuous proof needs its clearance all the same
-    if ordered:
-        ctrl[_PHASE] = _PHASE_ORDERED
-    else:
-        ctrl[_PHASE] = _PHASE_START if continuous else _PHASE_GRID
+    # The start state is assumed free, and a continuous proof does not begin with its
+    # clearance: the midpoints of what is left unproven near it serve better (a state at 0
+    # proves half of its stretch on the wrong side). On MotionBenchMaker planners' motions,
+    # checked continuously, starting at the start took 15 % more states.
+    ctrl[_PHASE] = _PHASE_ORDERED if ordered else _PHASE_GRID
     tcur[0] = 0.0
     tcur[1] = 0.0
 
@@ -868,14 +873,11 @@ def _check_motion_core(
     state counter that only grows while ``work`` is in use (it stamps the fine-sphere centres
     each state computes, so a later state never takes an earlier state's for its own)."""
     (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok, q, twists, speed) = work  # fmt: skip
+     top_p, cache_t, cache_tau, cache_ok, q, twists, speed, _, _, _, _) = work  # fmt: skip
     body_accelerations(q0, q1, levers, model[0], model[3], model[4], speed)
     while True:
         phase = ctrl[_PHASE]
-        if phase == _PHASE_START:
-            t = 0.0
-            ctrl[_PHASE] = _PHASE_GRID
-        elif phase == _PHASE_GRID:
+        if phase == _PHASE_GRID:
             k = ctrl[_NEXT_K]
             if k < 0 or found[k]:
                 k = _next_midpoint(steps, found, queue, ctrl)
@@ -926,7 +928,7 @@ def _check_motion_core(
 
 
 @nb.njit(**_JIT)
-def motion_rates(q0, q1, levers, model, rates):
+def motion_rates(q0, q1, levers, model, rates, T, axes, contrib, body, mark):
     """Per-pair travel bounds ``rates`` (P,) in metres for the motion ``q0 -> q1``: how much the
     distance of each checked pair can shrink over the whole motion. Returns the most any point
     of any body moves in the world (m), which sets the grid of the discrete check.
@@ -943,48 +945,56 @@ def motion_rates(q0, q1, levers, model, rates):
     ancestor) move, since those carry both rigidly: only the joints on the path between them
     count, each body's share measured in the frame of the common ancestor (distance to an axis
     is invariant under a rigid motion of point and axis together).
+
+    Scratch (no allocation: this runs once per motion): ``T`` (J, 4, 4), ``axes`` (J, 4),
+    ``contrib`` (B, J), ``body`` (B,) and ``mark`` (J,) int64.
     """
     j_parent, j_place, j_axis, j_kind, b_joint, b_bound = (
         model[0], model[1], model[2], model[3], model[4], model[5],
     )  # fmt: skip
     p_a, p_b, p_kind = model[18], model[19], model[20]
     n_joints = q0.shape[0]
-    T = np.empty((n_joints, 4, 4))
     joint_poses(q0, j_parent, j_place, j_axis, j_kind, T)
-    n_bodies = levers.shape[0]
-    contrib = np.zeros((n_bodies, n_joints))  # (b, i): |dq_i| times b's lever arm about i
-    body = np.zeros(n_bodies)
+    for i in range(n_joints):  # each joint's world axis and step, once for every body
+        ax, ay, az = world_axis(T, i, j_axis)
+        axes[i, 0] = ax
+        axes[i, 1] = ay
+        axes[i, 2] = az
+        axes[i, 3] = abs(q1[i] - q0[i])
+        mark[i] = -1
     top = 0.0
-    for b in range(n_bodies):
+    for b in range(levers.shape[0]):
         j = b_joint[b]
+        body[b] = 0.0
+        if j < 0:  # fixed in the world
+            continue
         c = b_bound[b]
-        if j < 0:
-            cx, cy, cz = c[0], c[1], c[2]
-        else:
-            R = T[j]
-            cx = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
-            cy = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
-            cz = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
+        R = T[j]
+        cx = R[0, 0] * c[0] + R[0, 1] * c[1] + R[0, 2] * c[2] + R[0, 3]
+        cy = R[1, 0] * c[0] + R[1, 1] * c[1] + R[1, 2] * c[2] + R[1, 3]
+        cz = R[2, 0] * c[0] + R[2, 1] * c[1] + R[2, 2] * c[2] + R[2, 3]
         acc = 0.0
         carry = 0.0  # sum over the joints after i of |dq_j| levers[b, j]
-        for i in range(n_joints - 1, -1, -1):
-            dq = abs(q1[i] - q0[i])
+        i = j
+        while i >= 0:  # contrib[b, i] = |dq_i| times b's lever arm about i, up b's chain
+            dq = axes[i, 3]
             lever = levers[b, i]
-            if lever > 0.0 and j_kind[i] == 0:
-                ax, ay, az = world_axis(T, i, j_axis)
+            # (the distance from the axis is at least the radius: no gain unless lever exceeds it)
+            if dq > 0.0 and lever > carry + c[3] and j_kind[i] == 0:
+                ax, ay, az = axes[i, 0], axes[i, 1], axes[i, 2]
                 dx, dy, dz = cx - T[i, 0, 3], cy - T[i, 1, 3], cz - T[i, 2, 3]
                 px = dy * az - dz * ay
                 py = dz * ax - dx * az
                 pz = dx * ay - dy * ax
-                r0 = math.sqrt(px * px + py * py + pz * pz) + b_bound[b, 3]
+                r0 = math.sqrt(px * px + py * py + pz * pz) + c[3]
                 lever = min(lever, r0 + carry)
             contrib[b, i] = dq * lever
             acc += dq * lever
             carry += dq * levers[b, i]
+            i = j_parent[i]
         body[b] = acc
         if acc > top:
             top = acc
-    mark = np.zeros(n_joints, dtype=np.int64)
     for p in range(p_a.shape[0]):
         a = p_a[p]
         if p_kind[p] == 0:
@@ -994,11 +1004,11 @@ def motion_rates(q0, q1, levers, model, rates):
         # the joints above body a (its own included), then b's up to the common ancestor
         j = b_joint[a]
         while j >= 0:
-            mark[j] = p + 1
+            mark[j] = p
             j = j_parent[j]
         rate = 0.0
         j = b_joint[b]
-        while j >= 0 and mark[j] != p + 1:
+        while j >= 0 and mark[j] != p:
             rate += contrib[b, j]
             j = j_parent[j]
         common = j  # -1: the world
@@ -1014,7 +1024,11 @@ def motion_rates(q0, q1, levers, model, rates):
 def pair_travel(q0, q1, levers, F, I, rates):
     """:func:`motion_rates` on the packed model ``F``, ``I``: per-pair travel bounds (P,) into
     ``rates`` for the motion ``q0 -> q1``; returns the largest travel of any body point (m)."""
-    return motion_rates(q0, q1, levers, _unpack(F, I), rates)
+    J, B = q0.shape[0], levers.shape[0]
+    return motion_rates(
+        q0, q1, levers, _unpack(F, I), rates, np.empty((J, 4, 4)), np.empty((J, 4)),
+        np.empty((B, J)), np.empty(B), np.empty(J, dtype=np.int64),
+    )  # fmt: skip
 
 
 @nb.njit(**_JIT)
@@ -1109,7 +1123,7 @@ def motion_begin(
             return MOTION_BAD_INPUT, -1.0, 0
         if abs(q0[j]) > extents[j] or abs(q1[j]) > extents[j]:
             return -3, -1.0, 0  # a prismatic joint beyond what the lever arms assume
-    top = motion_rates(q0, q1, levers, _unpack(F, I), rates)
+    top = pair_travel(q0, q1, levers, F, I, rates)
     steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
     if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
         return -1, -1.0, steps
@@ -1133,7 +1147,10 @@ def motion_compiled(
     left to coal. The joints must lie within the extents ``levers`` assume (the caller widens
     them first). Returns ``(code, t, steps)`` as :func:`motion_begin` does (-1: grow ``found``
     and ``queue`` to ``steps + 1`` and ``2 * steps + 2`` and call again)."""
-    top = motion_rates(q0, q1, levers, model, rates)
+    # (the joint poses' scratch is free: every state computes its own)
+    top = motion_rates(
+        q0, q1, levers, model, rates, work[0], work[19], work[20], work[21], work[22]
+    )  # fmt: skip
     steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
     if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
         return -1, -1.0, steps
