@@ -839,9 +839,10 @@ def check_motion_ca(
     ``[t - g / rate, t + g / rate]`` free (conservative advancement), not only the state. The
     check finishes when recorded stretches cover all of [0, 1]:
 
-    - unordered (``motion_start(..., ordered=False)``): the start state, then a grid of
-      ``steps + 1`` states in bisection order (collisions show up early; states inside proven
-      stretches are skipped), then the midpoints of whatever stretches are still unproven;
+    - unordered (``motion_start(..., ordered=False)``): a grid of ``steps + 1`` states in
+      bisection order from the end (collisions show up early; states inside proven stretches
+      are skipped; the start is assumed free), then the midpoints of whatever stretches are
+      still unproven;
     - ordered: from the start onwards, each state proving the stretch up to the next one.
 
     Returns ``(code, t)``: MOTION_FREE (``ctrl[7]`` then says whether the motion is proven free
