@@ -17,7 +17,7 @@ import numpy as np
 from tamp.core.collision import CollisionChecker
 from tamp.motion.metrics import Metric
 
-__all__ = ["BackendResult", "GroupSpace", "PlanStatus", "positive_number"]
+__all__ = ["BackendResult", "GroupSpace", "PlanStatus", "positive_number", "straight_line"]
 
 
 def positive_number(value: object) -> bool:
@@ -132,3 +132,20 @@ class BackendResult:
     path: list[np.ndarray] | None
     tree_size: int = 0
     message: str = ""
+
+
+def straight_line(
+    space: GroupSpace, x_start: np.ndarray, x_goals: list[np.ndarray]
+) -> BackendResult | None:
+    """The straight line from ``x_start`` to the nearest goal it reaches free, checked
+    continuously (so the path is certified at once: a discrete check and then a continuous one
+    took twice the states), or None when every line collides."""
+    order = (
+        [0]
+        if len(x_goals) == 1
+        else np.argsort([space.metric.distance(x_start, g) for g in x_goals])
+    )
+    for k in order:
+        if space.certified_free(x_start, x_goals[k]):
+            return BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
+    return None

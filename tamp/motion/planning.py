@@ -37,7 +37,13 @@ import numpy as np
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.errors import InputError
 from tamp.motion import est, ompl_adapter, rrt_connect
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus, positive_number
+from tamp.motion.group_space import (
+    BackendResult,
+    GroupSpace,
+    PlanStatus,
+    positive_number,
+    straight_line,
+)
 from tamp.motion.metrics import make_metric
 
 __all__ = [
@@ -503,19 +509,14 @@ def _attempt(
     and exact ends."""
     metric = space.metric
     result: BackendResult | None = None
-    if problem.direct_connection:
-        # certified at once (continuously): a straight line that passes needs no second check
-        # (a discrete check and then a continuous one took twice the states)
-        order = (
-            [0] if len(x_goals) == 1 else np.argsort([metric.distance(x_start, g) for g in x_goals])
-        )
-        for k in order:
-            if space.certified_free(x_start, x_goals[k]):
-                result = BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
-                break
+    # the compiled RRT-Connect tries the straight lines itself, in its one compiled call
+    own_line = backend is rrt_connect.solve
+    if problem.direct_connection and not own_line:
+        result = straight_line(space, x_start, x_goals)
     if result is None:
         # (the generator default_rng builds, without its argument checks: 10 us of a plan)
         rng = np.random.Generator(np.random.PCG64(problem.seed))
+        kwargs = {"direct": problem.direct_connection} if own_line else {}
         result = backend(
             space,
             x_start,
@@ -526,6 +527,7 @@ def _attempt(
             rng=rng,
             options=dict(problem.options),
             mode=problem.mode,
+            **kwargs,
         )
     if result.path is None or result.status not in (PlanStatus.EXACT, PlanStatus.APPROXIMATE):
         return _Attempt(

@@ -39,6 +39,7 @@ from tamp.motion.group_space import (
     PlanStatus,
     edge_key,
     positive_number,
+    straight_line,
 )
 
 __all__ = ["OPTIONS", "solve"]
@@ -57,7 +58,7 @@ OPTIONS = frozenset({"range"})
 RANGE_FRACTION = 0.08
 
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
-_NEED_SAMPLES, _SOLVED, _FULL = 0, 1, 2
+_NEED_SAMPLES, _SOLVED, _FULL, _DIRECT = 0, 1, 2, 3
 _METRIC_KIND = {"l2": 0, "weighted_l2": 0, "l1": 1}
 
 _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
@@ -103,17 +104,21 @@ def _nearest(X, n, x, weights, l1):
 @nb.njit(**_JIT)
 def _run(
     samples, k0, X, parent, proven, n, step, weights, l1, base, indices, levers, resolution,
-    continuous, F, I, GF, GI, margin, counters, meet,
+    continuous, F, I, GF, GI, margin, counters, meet, goal_order, line_margin,
 ):  # fmt: skip
     """Run iterations on ``samples[k0:]`` (group vectors); returns ``(code, k)``: _SOLVED with
     the meeting nodes in ``meet`` (a start-tree node and a goal-tree node at the same state),
-    _FULL when a tree may not have room for one more iteration (grow it and call again from
-    sample ``k``), _NEED_SAMPLES when every sample is used.
+    _DIRECT when the straight line from the start to goal ``meet[1]`` is free, _FULL when a
+    tree may not have room for one more iteration (grow it and call again from sample ``k``),
+    _NEED_SAMPLES when every sample is used.
 
     Trees: ``X[t, :n[t]]`` nodes, ``parent[t]`` (-1 for a root), ``proven[t]`` whether the edge
     to the parent was proven free continuously; tree 0 grows from the start, tree 1 from the
     goals. ``counters``: the tree to extend next, motion checks and states checked so far,
-    and the slack (the most nodes one iteration can add to a tree)."""
+    the slack (the most nodes one iteration can add to a tree), and 1 to try the straight
+    lines first (then reset): to the goals (tree 1's roots) in ``goal_order``, checked
+    continuously with the distance ``line_margin`` (m) to spare, so that a line that passes is
+    certified. (Here rather than in Python: the line and the trees share one compiled call.)"""
     model = kernels._unpack(F, I)
     exact = kernels._unpack_exact(GF, GI)
     work = kernels._scratch(model)
@@ -134,6 +139,28 @@ def _run(
     slack = counters[3]
     x_new = np.empty(dim)
     target = np.empty(dim)
+    if counters[4] == 1:
+        counters[4] = 0
+        for r in range(goal_order.shape[0]):
+            g = goal_order[r]
+            for i in range(dim):
+                qa[indices[i]] = X[0, 0, i]
+                qb[indices[i]] = X[1, g, i]
+            while True:
+                code, _, steps = kernels.motion_compiled(
+                    qa, qb, levers, resolution, True, model, exact, line_margin, found, queue,
+                    ivals, ctrl, tcur, undecided, out, rates, work, clock,
+                )  # fmt: skip
+                if code != -1:
+                    break
+                found = np.empty(2 * (steps + 1), dtype=np.bool_)
+                queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
+            counters[1] += 1
+            counters[2] += ctrl[3]
+            if code == kernels.MOTION_FREE:
+                meet[0] = 0
+                meet[1] = g
+                return _DIRECT, k0
     for k in range(k0, samples.shape[0]):
         if n[0] + slack > cap or n[1] + slack > cap:
             return _FULL, k
@@ -227,14 +254,21 @@ def solve(
     rng: np.random.Generator,
     options: dict[str, Any],
     mode: str,
+    direct: bool = False,
 ) -> BackendResult:
     """Plan from ``x_start`` to any of ``x_goals`` (group vectors, all valid) within
     ``time_limit`` seconds, with samples from ``rng``. ``options``: ``range`` (the longest
     extension, in the space's metric; default 8 % of the space's extent). ``mode`` does not
-    matter (RRT-Connect stops at its first path)."""
+    matter (RRT-Connect stops at its first path). ``direct=True`` first tries the straight
+    lines to the goals, nearest first, checked continuously (a line that passes is the path,
+    certified)."""
     if not available(space):
         from tamp.motion import ompl_adapter
 
+        if direct:
+            line = straight_line(space, x_start, x_goals)
+            if line is not None:
+                return line
         log.debug("no compiled exact geometry for every pair: OMPL's RRT-Connect plans instead")
         return ompl_adapter.solve(
             space, x_start, x_goals, name="ompl_rrt_connect", time_limit=time_limit, seed=seed,
@@ -265,25 +299,31 @@ def solve(
     for k, g in enumerate(x_goals):
         X[1, k] = g
     n = np.array([1, len(x_goals)], dtype=np.int64)
-    counters = np.array([0, 0, 0, slack], dtype=np.int64)
+    counters = np.array([0, 0, 0, slack, 0], dtype=np.int64)
     meet = np.full(2, -1, dtype=np.int64)
     weights = np.ascontiguousarray(metric.weights, dtype=float)
     l1 = _METRIC_KIND[metric.kind] == 1
     lower = np.asarray(space.lower, dtype=float)
     span = np.asarray(space.upper, dtype=float) - lower
 
+    goal_order = np.zeros(1, dtype=np.int64)
+    if len(x_goals) > 1:
+        goal_order = np.argsort([metric.distance(x_start, g) for g in x_goals]).astype(np.int64)
+    line_margin = checker.motion_margin(True)
+
     def run(samples: np.ndarray, k: int) -> tuple[int, int]:
         return _run(
             samples, k, X, parent, proven, n, step, weights, l1, base, indices, levers,
             float(space.resolution), bool(space.continuous), checker._F, checker._I,
-            checker._GF, checker._GI, margin, counters, meet,
+            checker._GF, checker._GI, margin, counters, meet, goal_order, line_margin,
         )  # fmt: skip
 
     if not _COMPILED:
         # the first call compiles the planner (tens of seconds on a fresh machine): not out of
-        # the time budget (with no samples it returns at once)
+        # the time budget (with no samples and no line to try it returns at once)
         run(np.empty((0, dim)), 0)
         _COMPILED.append(True)
+    counters[4] = int(direct)
     deadline = time.perf_counter() + time_limit
     batch = 32
     solved = False
@@ -292,6 +332,12 @@ def solve(
         k = 0
         while k < batch:
             code, k = run(samples, k)
+            if code == _DIRECT:
+                checker.stats.motion_checks += int(counters[1])
+                checker.stats.state_checks += int(counters[2])
+                goal = x_goals[int(meet[1])]
+                space.proven.add(edge_key(space.full(x_start), space.full(goal)))
+                return BackendResult(PlanStatus.EXACT, [x_start.copy(), goal.copy()], 2)
             if code == _SOLVED:
                 solved = True
                 break

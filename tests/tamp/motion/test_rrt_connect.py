@@ -111,6 +111,47 @@ def test_reaches_one_of_several_goals_and_says_which(panda: RobotModel, blocked)
     assert np.array_equal(goals[result.goal_index], result.path[-1])
 
 
+def test_a_free_straight_line_is_the_path_certified(panda: RobotModel, blocked) -> None:
+    """When the straight line to a goal is free (checked continuously in the compiled call),
+    it is the path: two states, certified with no second check, free under coal every 5 mm."""
+    checker, start, _ = blocked
+    near = _ik(panda, checker, (0.45, -0.3, 0.25), seed=3)
+    assert checker.check_motion(start, near, continuous=True)
+    checks = checker.stats.motion_checks
+    result = plan(PlanningProblem(checker, start, [near], seed=0))
+    assert PlanStatus.EXACT == result.status, result.message
+    assert 2 == len(result.path)
+    assert np.array_equal(start, result.path[0]) and np.array_equal(near, result.path[-1])
+    assert result.stats.certified
+    assert 1 == checker.stats.motion_checks - checks  # the line, and certification looked it up
+    assert _dense_exact_valid(checker, result.path)
+
+
+def test_the_line_goes_to_the_nearest_goal_it_reaches(panda: RobotModel, blocked) -> None:
+    """Of several goals, the lines are tried nearest first, and one that collides is passed
+    over for a farther goal whose line is free; without the straight line the trees plan."""
+    checker, start, goal = blocked  # the line to ``goal`` crosses the block
+    far = start.copy()  # the hand turned in place, farther in joint space than ``goal``
+    far[6] += 1.9 if far[6] < 0.0 else -1.9
+    assert checker.is_valid(far) and checker.check_motion(start, far, continuous=True)
+    goals = [goal, far]
+    assert np.linalg.norm(goal - start) < np.linalg.norm(far - start)
+    result = plan(PlanningProblem(checker, start, goals, seed=0, simplify=False))
+    assert PlanStatus.EXACT == result.status, result.message
+    assert 1 == result.goal_index
+    assert 2 == len(result.path)
+    near = _ik(panda, checker, (0.45, -0.3, 0.25), seed=3)  # nearer still, its line free too
+    assert np.linalg.norm(near - start) < np.linalg.norm(goal - start)
+    result = plan(PlanningProblem(checker, start, [far, goal, near], seed=0, simplify=False))
+    assert 2 == result.goal_index
+    assert 2 == len(result.path)
+    planned = plan(
+        PlanningProblem(checker, start, [goal], seed=0, simplify=False, direct_connection=False)
+    )
+    assert PlanStatus.EXACT == planned.status, planned.message
+    assert len(planned.path) > 2
+
+
 def test_an_unreachable_goal_times_out(panda: RobotModel) -> None:
     """Only the first joint free to move (the others held within 0.01 rad) and a wall in its
     swing between start and goal: the planner ends in TIMEOUT at the budget, with its trees
