@@ -1136,7 +1136,7 @@ def motion_begin(
     return code, t, steps
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_NO_REFCOUNT)
 def motion_compiled(
     q0, q1, levers, resolution, continuous, model, exact, padding, found, queue, ivals, ctrl,
     tcur, undecided, out, rates, work, clock,
@@ -1147,7 +1147,12 @@ def motion_compiled(
     allocation. The exact shapes must cover every pair (``GF[0] > 0``), so that no state is
     left to coal. The joints must lie within the extents ``levers`` assume (the caller widens
     them first). Returns ``(code, t, steps)`` as :func:`motion_begin` does (-1: grow ``found``
-    and ``queue`` to ``steps + 1`` and ``2 * steps + 2`` and call again)."""
+    and ``queue`` to ``steps + 1`` and ``2 * steps + 2`` and call again).
+
+    Compiled without reference counting, like :func:`_check_motion_core`: with it, taking the
+    arrays out of the three tuples cost an atomic count per array, in and out, on every
+    motion -- 11 % of the planner's checking time in a profile (perf) of MotionBenchMaker's
+    motions."""
     # (the joint poses' scratch is free: every state computes its own)
     top = motion_rates(
         q0, q1, levers, model, rates, work[0], work[19], work[20], work[21], work[22]
