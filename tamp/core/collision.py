@@ -889,7 +889,7 @@ class CollisionChecker:
             np.empty(size, dtype=np.bool_),  # grid states proven
             np.empty((2 * size + 2, 2), dtype=np.int64),  # bisection queue
             np.empty((4 * size + 4096, 2)),  # proven stretches [t0, t1]
-            np.zeros(8, dtype=np.int64),  # control
+            np.zeros(kernels.CTRL_SIZE, dtype=np.int64),  # control
             np.zeros(2),  # ordered walk: next state, last free state
             np.empty(len(self._p_a), dtype=np.bool_),
             np.zeros(1),

@@ -550,6 +550,8 @@ def evaluate_state(
     status = FREE
     n_pairs = p_a.shape[0]
     best_t = 1.0  # the smallest clearance fraction so far
+    best_ref = 1.0  # ... of the refined pairs
+    best_unref = 1.0  # ... of the others
     for p in range(n_pairs):
         undecided[p] = False
         a = p_a[p]
@@ -574,11 +576,13 @@ def evaluate_state(
             t_pair[p] = max(
                 _stretch(gap, rate, p_kind[p], a, b_joint, b_bound, bound_w, twists, speed), cached
             )
+            best_unref = min(best_unref, t_pair[p])
             best_t = min(best_t, t_pair[p])
             continue
         if cached > 0.0:  # free here; pass 2 refines it if it binds
             refined[p] = False
             t_pair[p] = cached
+            best_unref = min(best_unref, cached)
             best_t = min(best_t, cached)
             continue
         lower = _pair_lower(
@@ -606,6 +610,7 @@ def evaluate_state(
                 return COLLIDING, 0.0
         refined[p] = True  # proven free by spheres or by GJK, with ``lower`` to spare
         t_pair[p] = _stretch(lower, rate, p_kind[p], a, b_joint, b_bound, bound_w, twists, speed)
+        best_ref = min(best_ref, t_pair[p])
         best_t = min(best_t, t_pair[p])
         if want_clearance:
             _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
@@ -614,16 +619,16 @@ def evaluate_state(
     # Pass 2: the bound is the smallest t over the pairs. Unrefined pairs only have their
     # bounding-sphere gap; refine them in increasing order of that gap while they could still
     # be the smallest (at most _REFINE of them): one pass keeps the _REFINE + 1 smallest in
-    # insertion order (no allocation, no sort of them all).
-    best = 1.0
+    # insertion order (no allocation, no sort of them all). Only a pair below the refined
+    # pairs' bound can lower it: when none is, there is nothing to refine (this loop took a
+    # quarter of this function's time in a profile).
+    best = best_ref
+    if best_unref >= best:
+        return status, best
     n_top = 0
     for p in range(n_pairs):
         t = t_pair[p]
-        if refined[p]:
-            if t < best:
-                best = t
-            continue
-        if t >= 1.0 or (n_top == _REFINE + 1 and t >= top_t[_REFINE]):
+        if refined[p] or t >= best or (n_top == _REFINE + 1 and t >= top_t[_REFINE]):
             continue
         k = n_top if n_top < _REFINE + 1 else _REFINE
         while k > 0 and top_t[k - 1] > t:
@@ -725,7 +730,9 @@ MOTION_UNDECIDABLE = 3  # the proof needs more states than the scratch holds: co
 MOTION_BAD_INPUT = 4
 
 # ctrl fields of the resumable motion check
-_NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS, _PROVEN = 0, 1, 2, 3, 4, 5, 6, 7
+_NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS, _PROVEN, _FOUND = range(9)
+#: the length of the ``ctrl`` array a motion check takes
+CTRL_SIZE = 9
 _PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = 1, 2, 3
 
 
@@ -746,6 +753,7 @@ def motion_start(steps, ordered, found, queue, ctrl, tcur, continuous=True):
     ctrl[_CHECKED] = 0
     ctrl[_N_IVALS] = 0
     ctrl[_PROVEN] = 0
+    ctrl[_FOUND] = 0  # grid states 1..steps known free
     # The start state is assumed free, and a continuous proof does not begin with its
     # clearance: the midpoints of what is left unproven near it serve better (a state at 0
     # proves half of its stretch on the wrong side). On MotionBenchMaker planners' motions,
@@ -779,7 +787,9 @@ def motion_record(t, c, steps, found, ivals, ctrl, tcur):
     lo = max(0, int(math.ceil((t - c) * steps)))  # noqa: RUF046 -- an int in numba too
     hi = min(steps, int(math.floor((t + c) * steps)))  # noqa: RUF046
     for m in range(lo, hi + 1):
-        found[m] = True
+        if not found[m]:
+            found[m] = True
+            ctrl[_FOUND] += 1 if m > 0 else 0
     if ctrl[_PHASE] == _PHASE_ORDERED:
         tcur[0] = t + c  # the next state to check
         tcur[1] = t  # the last state checked free
@@ -880,7 +890,9 @@ def _check_motion_core(
         phase = ctrl[_PHASE]
         if phase == _PHASE_GRID:
             k = ctrl[_NEXT_K]
-            if k < 0 or found[k]:
+            if ctrl[_FOUND] >= steps:
+                k = -1  # (the bisection would walk its whole tree to find no state left)
+            elif k < 0 or found[k]:
                 k = _next_midpoint(steps, found, queue, ctrl)
             ctrl[_NEXT_K] = -1
             if k < 0:

@@ -127,7 +127,7 @@ def _run(
     found = np.empty(256, dtype=np.bool_)
     queue = np.empty((514, 2), dtype=np.int64)
     ivals = np.empty((4096, 2))
-    ctrl = np.zeros(8, dtype=np.int64)
+    ctrl = np.zeros(kernels.CTRL_SIZE, dtype=np.int64)
     tcur = np.zeros(2)
     undecided = np.zeros(n_pairs, dtype=np.bool_)
     out = np.zeros(1)
