@@ -231,16 +231,13 @@ def available(space: GroupSpace) -> bool:
     return bool(checker.use_filter and checker._GF[0] > 0.0)
 
 
-def _chain(
-    X: np.ndarray, parent: np.ndarray, proven: np.ndarray, node: int
-) -> tuple[list[np.ndarray], list[bool]]:
-    """The nodes from ``node`` up to its root, and whether each edge on the way is proven."""
-    states, flags = [], []
+def _chain(parent: list[int], node: int) -> list[int]:
+    """The nodes from ``node`` up to its root (``parent`` as a list: -1 for a root)."""
+    nodes = []
     while node >= 0:
-        states.append(X[node].copy())
-        flags.append(bool(proven[node]))
-        node = int(parent[node])
-    return states, flags[:-1]
+        nodes.append(node)
+        node = parent[node]
+    return nodes
 
 
 def solve(
@@ -286,7 +283,7 @@ def solve(
     indices = np.ascontiguousarray(space.indices, dtype=np.int64)
     # the lever arms for every joint value the planner can reach (prismatic joints widened)
     q_low, q_high = space.full(space.lower), space.full(space.upper)
-    levers = np.array(checker._levers_for(q_low, q_high), dtype=float)  # (writeable)
+    levers = checker._levers_for(q_low, q_high)  # (read-only, as every motion check takes them)
     margin = checker.motion_margin(space.continuous)
     # the most nodes one iteration adds to a tree: the extension, then a connection of at most
     # the space's extent in range-long steps
@@ -356,21 +353,20 @@ def solve(
             tree_size,
             f"{name} found no path in {time_limit:g} s ({tree_size} states)",
         )
-    head, head_flags = _chain(X[0], parent[0], proven[0], int(meet[0]))
-    head.reverse()
-    head_flags.reverse()
-    tail, tail_flags = _chain(X[1], parent[1], proven[1], int(meet[1]))
+    head = _chain(parent[0].tolist(), int(meet[0]))[::-1]
+    tail = _chain(parent[1].tolist(), int(meet[1]))
     # the meeting nodes are the same state: keep one, and the goal tree's edge from it (plan()
-    # tells which goal the path ends at)
-    path = head + tail[1:]
-    flags = head_flags + tail_flags
-    if any(flags):  # the edges certification need not check again
-        full = np.tile(base, (len(path), 1))
+    # tells which goal the path ends at); edge k of the path is a head node's edge to its
+    # parent (proven[0] of the node after it) or a tail node's (proven[1] of the node itself)
+    path = np.concatenate([X[0, head], X[1, tail[1:]]])
+    flags = np.concatenate([proven[0, head[1:]], proven[1, tail[:-1]]])
+    if flags.any():  # the edges certification need not check again
+        full = np.empty((len(path), len(base)))
+        full[:] = base
         full[:, indices] = path
-        for k, ok in enumerate(flags):
-            if ok:
-                space.proven.add(edge_key(full[k], full[k + 1]))
-    return BackendResult(PlanStatus.EXACT, path, tree_size)
+        for k in np.flatnonzero(flags).tolist():
+            space.proven.add(edge_key(full[k], full[k + 1]))
+    return BackendResult(PlanStatus.EXACT, list(path), tree_size)
 
 
 def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray):
