@@ -91,10 +91,12 @@ class GroupSpace:
         """Collision-free and within limits."""
         return self.within_limits(x) and self.checker.is_valid(self.full(x))
 
-    def is_valid_full(self, q: np.ndarray) -> bool:
-        """:meth:`is_valid` for a full joint vector already validated (a contiguous float array
-        of finite values, the base's values outside the group)."""
-        return self.within_limits(q[self.indices]) and self.checker.is_valid_unchecked(q)
+    def valid_full_rows(self, Q: np.ndarray) -> np.ndarray:
+        """:meth:`is_valid` of every row of ``Q`` (M, nq), full joint vectors already validated
+        (finite, the base's values outside the group), in one batched check: (M,) bool."""
+        X = Q[:, self.indices]
+        inside = ~((X < self.lower).any(axis=1) | (X > self.upper).any(axis=1))
+        return inside & self.checker.is_valid_batch(Q)
 
     def motion_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Is the straight motion from ``xa`` (assumed free) to ``xb`` free?"""

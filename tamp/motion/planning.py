@@ -300,8 +300,9 @@ def plan(problem: PlanningProblem) -> PlanResult:
             **kw,
         )
 
-    # (start and goals are validated full vectors: no second validation, no copies)
-    if not space.is_valid_full(start):
+    # (start and goals are validated full vectors: no second validation; one batched check)
+    valid = space.valid_full_rows(np.array([start, *goals]))
+    if not valid[0]:
         return PlanResult(
             PlanStatus.INVALID_START,
             None,
@@ -312,7 +313,7 @@ def plan(problem: PlanningProblem) -> PlanResult:
     valid_goals: list[int] = []
     reasons = []
     for k, goal in enumerate(goals):
-        if space.is_valid_full(goal):
+        if valid[k + 1]:
             valid_goals.append(k)
         else:
             reasons.append(f"goal {k} {_describe_invalid(checker, space, goal)}")
