@@ -201,35 +201,47 @@ def joint_poses(q, j_parent, j_place, j_axis, j_kind, out):
         x = j_axis[j, 0]
         y = j_axis[j, 1]
         z = j_axis[j, 2]
-        if j_kind[j] == 0:
+        if j_kind[j] == 0 and x == 0.0 and y == 0.0 and z == 1.0:
+            # about the joint frame's z axis, as most robot descriptions have it: the same
+            # values as the general case below, with its zero terms left out
             c = math.cos(q[j])
             s = math.sin(q[j])
-            C = 1.0 - c
-            m00 = c + x * x * C
-            m01 = x * y * C - z * s
-            m02 = x * z * C + y * s
-            m10 = y * x * C + z * s
-            m11 = c + y * y * C
-            m12 = y * z * C - x * s
-            m20 = z * x * C - y * s
-            m21 = z * y * C + x * s
-            m22 = c + z * z * C
-            tx = 0.0
-            ty = 0.0
-            tz = 0.0
+            for r in range(3):
+                P0, P1 = j_place[j, r, 0], j_place[j, r, 1]
+                out[j, r, 0] = P0 * c + P1 * s
+                out[j, r, 1] = P1 * c - P0 * s
+                out[j, r, 2] = j_place[j, r, 2]
+                out[j, r, 3] = j_place[j, r, 3]
         else:
-            m00 = m11 = m22 = 1.0
-            m01 = m02 = m10 = m12 = m20 = m21 = 0.0
-            tx = x * q[j]
-            ty = y * q[j]
-            tz = z * q[j]
-        for r in range(3):
-            # row r of local = P[r] @ [M | t]
-            P0, P1, P2 = j_place[j, r, 0], j_place[j, r, 1], j_place[j, r, 2]
-            out[j, r, 0] = P0 * m00 + P1 * m10 + P2 * m20
-            out[j, r, 1] = P0 * m01 + P1 * m11 + P2 * m21
-            out[j, r, 2] = P0 * m02 + P1 * m12 + P2 * m22
-            out[j, r, 3] = P0 * tx + P1 * ty + P2 * tz + j_place[j, r, 3]
+            if j_kind[j] == 0:
+                c = math.cos(q[j])
+                s = math.sin(q[j])
+                C = 1.0 - c
+                m00 = c + x * x * C
+                m01 = x * y * C - z * s
+                m02 = x * z * C + y * s
+                m10 = y * x * C + z * s
+                m11 = c + y * y * C
+                m12 = y * z * C - x * s
+                m20 = z * x * C - y * s
+                m21 = z * y * C + x * s
+                m22 = c + z * z * C
+                tx = 0.0
+                ty = 0.0
+                tz = 0.0
+            else:
+                m00 = m11 = m22 = 1.0
+                m01 = m02 = m10 = m12 = m20 = m21 = 0.0
+                tx = x * q[j]
+                ty = y * q[j]
+                tz = z * q[j]
+            for r in range(3):
+                # row r of local = P[r] @ [M | t]
+                P0, P1, P2 = j_place[j, r, 0], j_place[j, r, 1], j_place[j, r, 2]
+                out[j, r, 0] = P0 * m00 + P1 * m10 + P2 * m20
+                out[j, r, 1] = P0 * m01 + P1 * m11 + P2 * m21
+                out[j, r, 2] = P0 * m02 + P1 * m12 + P2 * m22
+                out[j, r, 3] = P0 * tx + P1 * ty + P2 * tz + j_place[j, r, 3]
         p = j_parent[j]
         if p >= 0:  # composed with the parent's world pose
             a00, a01, a02 = out[j, 0, 0], out[j, 0, 1], out[j, 0, 2]
