@@ -745,7 +745,7 @@ MOTION_BAD_INPUT = 4
 _NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS, _PROVEN, _FOUND = range(9)
 #: the length of the ``ctrl`` array a motion check takes
 CTRL_SIZE = 9
-_PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = 1, 2, 3
+_PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = range(3)
 
 
 @nb.njit(**_JIT)

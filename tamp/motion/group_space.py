@@ -17,7 +17,14 @@ import numpy as np
 from tamp.core.collision import CollisionChecker
 from tamp.motion.metrics import Metric
 
-__all__ = ["BackendResult", "GroupSpace", "PlanStatus", "positive_number", "straight_line"]
+__all__ = [
+    "BackendResult",
+    "GroupSpace",
+    "PlanStatus",
+    "nearest_first",
+    "positive_number",
+    "straight_line",
+]
 
 
 def positive_number(value: object) -> bool:
@@ -136,18 +143,20 @@ class BackendResult:
     message: str = ""
 
 
+def nearest_first(metric: Metric, x: np.ndarray, goals: list[np.ndarray]) -> np.ndarray:
+    """Indices of ``goals`` (group vectors) in increasing distance from ``x`` (int64)."""
+    if len(goals) == 1:
+        return np.zeros(1, dtype=np.int64)
+    return np.argsort([metric.distance(x, g) for g in goals]).astype(np.int64)
+
+
 def straight_line(
     space: GroupSpace, x_start: np.ndarray, x_goals: list[np.ndarray]
 ) -> BackendResult | None:
     """The straight line from ``x_start`` to the nearest goal it reaches free, checked
     continuously (so the path is certified at once: a discrete check and then a continuous one
     took twice the states), or None when every line collides."""
-    order = (
-        [0]
-        if len(x_goals) == 1
-        else np.argsort([space.metric.distance(x_start, g) for g in x_goals])
-    )
-    for k in order:
+    for k in nearest_first(space.metric, x_start, x_goals).tolist():
         if space.certified_free(x_start, x_goals[k]):
             return BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
     return None

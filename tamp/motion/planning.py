@@ -146,6 +146,9 @@ def _backends() -> dict[str, tuple[Backend, frozenset[str]]]:
     return table
 
 
+#: Planners whose backend tries the straight lines itself (``direct=``), in its compiled call
+_LINE_IN_BACKEND = frozenset({"rrt_connect"})
+
 #: Planner names accepted by :func:`plan`.
 PLANNERS: tuple[str, ...] = (
     "rrt_connect",
@@ -510,8 +513,7 @@ def _attempt(
     and exact ends."""
     metric = space.metric
     result: BackendResult | None = None
-    # the compiled RRT-Connect tries the straight lines itself, in its one compiled call
-    own_line = backend is rrt_connect.solve
+    own_line = problem.planner in _LINE_IN_BACKEND
     if problem.direct_connection and not own_line:
         result = straight_line(space, x_start, x_goals)
     if result is None:

@@ -38,6 +38,7 @@ from tamp.motion.group_space import (
     GroupSpace,
     PlanStatus,
     edge_key,
+    nearest_first,
     positive_number,
     straight_line,
 )
@@ -102,6 +103,27 @@ def _nearest(X, n, x, weights, l1):
 
 
 @nb.njit(**_JIT)
+def _check(
+    qa, qb, levers, resolution, continuous, model, exact, margin, found, queue, ivals, ctrl,
+    tcur, undecided, out, rates, work, clock, counters,
+):  # fmt: skip
+    """The motion check ``qa -> qb`` (full vectors), its grid scratch grown as it needs and the
+    check counted in ``counters``; returns ``(code, found, queue)``, the scratch it used."""
+    while True:
+        code, _, steps = kernels.motion_compiled(
+            qa, qb, levers, resolution, continuous, model, exact, margin, found, queue, ivals,
+            ctrl, tcur, undecided, out, rates, work, clock,
+        )  # fmt: skip
+        if code != -1:
+            break
+        found = np.empty(2 * (steps + 1), dtype=np.bool_)
+        queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
+    counters[1] += 1
+    counters[2] += ctrl[3]
+    return code, found, queue
+
+
+@nb.njit(**_JIT)
 def _run(
     samples, k0, X, parent, proven, n, step, weights, l1, base, indices, levers, resolution,
     continuous, F, I, GF, GI, margin, counters, meet, goal_order, line_margin,
@@ -146,17 +168,10 @@ def _run(
             for i in range(dim):
                 qa[indices[i]] = X[0, 0, i]
                 qb[indices[i]] = X[1, g, i]
-            while True:
-                code, _, steps = kernels.motion_compiled(
-                    qa, qb, levers, resolution, True, model, exact, line_margin, found, queue,
-                    ivals, ctrl, tcur, undecided, out, rates, work, clock,
-                )  # fmt: skip
-                if code != -1:
-                    break
-                found = np.empty(2 * (steps + 1), dtype=np.bool_)
-                queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
-            counters[1] += 1
-            counters[2] += ctrl[3]
+            code, found, queue = _check(
+                qa, qb, levers, resolution, True, model, exact, line_margin, found, queue, ivals,
+                ctrl, tcur, undecided, out, rates, work, clock, counters,
+            )  # fmt: skip
             if code == kernels.MOTION_FREE:
                 meet[0] = 0
                 meet[1] = g
@@ -185,17 +200,10 @@ def _run(
                 for i in range(dim):
                     qa[indices[i]] = X[t, near, i]
                     qb[indices[i]] = x_new[i]
-                while True:
-                    code, _, steps = kernels.motion_compiled(
-                        qa, qb, levers, resolution, continuous, model, exact, margin, found,
-                        queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
-                    )  # fmt: skip
-                    if code != -1:
-                        break
-                    found = np.empty(2 * (steps + 1), dtype=np.bool_)
-                    queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
-                counters[1] += 1
-                counters[2] += ctrl[3]
+                code, found, queue = _check(
+                    qa, qb, levers, resolution, continuous, model, exact, margin, found, queue,
+                    ivals, ctrl, tcur, undecided, out, rates, work, clock, counters,
+                )  # fmt: skip
                 if code != kernels.MOTION_FREE:
                     g = _TRAPPED
                     break
@@ -303,9 +311,7 @@ def solve(
     lower = np.asarray(space.lower, dtype=float)
     span = np.asarray(space.upper, dtype=float) - lower
 
-    goal_order = np.zeros(1, dtype=np.int64)
-    if len(x_goals) > 1:
-        goal_order = np.argsort([metric.distance(x_start, g) for g in x_goals]).astype(np.int64)
+    goal_order = nearest_first(metric, x_start, x_goals)
     line_margin = checker.motion_margin(True)
 
     def run(samples: np.ndarray, k: int) -> tuple[int, int]:
@@ -329,13 +335,7 @@ def solve(
         k = 0
         while k < batch:
             code, k = run(samples, k)
-            if code == _DIRECT:
-                checker.stats.motion_checks += int(counters[1])
-                checker.stats.state_checks += int(counters[2])
-                goal = x_goals[int(meet[1])]
-                space.proven.add(edge_key(space.full(x_start), space.full(goal)))
-                return BackendResult(PlanStatus.EXACT, [x_start.copy(), goal.copy()], 2)
-            if code == _SOLVED:
+            if code in (_SOLVED, _DIRECT):
                 solved = True
                 break
             if code == _FULL:
@@ -353,6 +353,10 @@ def solve(
             tree_size,
             f"{name} found no path in {time_limit:g} s ({tree_size} states)",
         )
+    if code == _DIRECT:  # the straight line, checked continuously
+        goal = x_goals[int(meet[1])]
+        space.proven.add(edge_key(space.full(x_start), space.full(goal)))
+        return BackendResult(PlanStatus.EXACT, [x_start.copy(), goal.copy()], 2)
     head = _chain(parent[0].tolist(), int(meet[0]))[::-1]
     tail = _chain(parent[1].tolist(), int(meet[1]))
     # the meeting nodes are the same state: keep one, and the goal tree's edge from it (plan()
