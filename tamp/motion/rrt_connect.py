@@ -103,27 +103,6 @@ def _nearest(X, n, x, weights, l1):
 
 
 @nb.njit(**_JIT)
-def _check(
-    qa, qb, levers, resolution, continuous, model, exact, margin, found, queue, ivals, ctrl,
-    tcur, undecided, out, rates, work, clock, counters,
-):  # fmt: skip
-    """The motion check ``qa -> qb`` (full vectors), its grid scratch grown as it needs and the
-    check counted in ``counters``; returns ``(code, found, queue)``, the scratch it used."""
-    while True:
-        code, _, steps = kernels.motion_compiled(
-            qa, qb, levers, resolution, continuous, model, exact, margin, found, queue, ivals,
-            ctrl, tcur, undecided, out, rates, work, clock,
-        )  # fmt: skip
-        if code != -1:
-            break
-        found = np.empty(2 * (steps + 1), dtype=np.bool_)
-        queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
-    counters[1] += 1
-    counters[2] += ctrl[3]
-    return code, found, queue
-
-
-@nb.njit(**_JIT)
 def _run(
     samples, k0, X, parent, proven, n, step, weights, l1, base, indices, levers, resolution,
     continuous, F, I, GF, GI, margin, counters, meet, goal_order, line_margin,
@@ -161,6 +140,9 @@ def _run(
     slack = counters[3]
     x_new = np.empty(dim)
     target = np.empty(dim)
+    # The two motion checks below (the straight lines, the trees' edges) each grow the grid
+    # scratch in place: written twice on purpose, since a shared helper (returning the scratch,
+    # inlined or not) made planning 5-8 % slower in a same-time comparison.
     if counters[4] == 1:
         counters[4] = 0
         for r in range(goal_order.shape[0]):
@@ -168,10 +150,17 @@ def _run(
             for i in range(dim):
                 qa[indices[i]] = X[0, 0, i]
                 qb[indices[i]] = X[1, g, i]
-            code, found, queue = _check(
-                qa, qb, levers, resolution, True, model, exact, line_margin, found, queue, ivals,
-                ctrl, tcur, undecided, out, rates, work, clock, counters,
-            )  # fmt: skip
+            while True:
+                code, _, steps = kernels.motion_compiled(
+                    qa, qb, levers, resolution, True, model, exact, line_margin, found, queue,
+                    ivals, ctrl, tcur, undecided, out, rates, work, clock,
+                )  # fmt: skip
+                if code != -1:
+                    break
+                found = np.empty(2 * (steps + 1), dtype=np.bool_)
+                queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
+            counters[1] += 1
+            counters[2] += ctrl[3]
             if code == kernels.MOTION_FREE:
                 meet[0] = 0
                 meet[1] = g
@@ -200,10 +189,17 @@ def _run(
                 for i in range(dim):
                     qa[indices[i]] = X[t, near, i]
                     qb[indices[i]] = x_new[i]
-                code, found, queue = _check(
-                    qa, qb, levers, resolution, continuous, model, exact, margin, found, queue,
-                    ivals, ctrl, tcur, undecided, out, rates, work, clock, counters,
-                )  # fmt: skip
+                while True:
+                    code, _, steps = kernels.motion_compiled(
+                        qa, qb, levers, resolution, continuous, model, exact, margin, found,
+                        queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
+                    )  # fmt: skip
+                    if code != -1:
+                        break
+                    found = np.empty(2 * (steps + 1), dtype=np.bool_)
+                    queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
+                counters[1] += 1
+                counters[2] += ctrl[3]
                 if code != kernels.MOTION_FREE:
                     g = _TRAPPED
                     break
