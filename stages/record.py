@@ -235,6 +235,9 @@ class SolutionFile:
     omitted_failures: int = 0
     source: str = "<memory>"
     format: str = FORMAT
+    #: The task pipeline's record (the spec, the symbolic plan and the stage of each action,
+    #: setup times), plain data; None for a stage tree planned without the pipeline.
+    pipeline: Mapping[str, Any] | None = None
 
     @property
     def initial_scene(self) -> Scene:
@@ -412,6 +415,7 @@ def solution_document(
     timeout: float | None = None,
     max_solutions: int | None = None,
     max_failures: int | None = None,
+    pipeline: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The solution-file document (plain JSON-ready data) of ``task``'s last planning run.
 
@@ -482,6 +486,8 @@ def solution_document(
         "solutions": solutions,
         "omitted_failures": omitted,
     }
+    if pipeline is not None:
+        doc["pipeline"] = jsonable(dict(pipeline))
     return doc
 
 
@@ -673,6 +679,7 @@ class _Parser:
             for i, s in enumerate(self.key(root, "solutions", "$", r.array))
         )
         omitted = r.opt(root, "omitted_failures", "$", r.integer, 0)
+        pipeline = r.opt(root, "pipeline", "$", r.obj)
         initial_q.setflags(write=False)
         return SolutionFile(
             task=task,
@@ -683,6 +690,7 @@ class _Parser:
             stages=stages,
             solutions=solutions,
             omitted_failures=omitted,
+            pipeline=pipeline,
             source=self.source,
             format=fmt,
         )

@@ -22,7 +22,8 @@ import logging
 import sys
 from collections.abc import Sequence
 
-from tamp.errors import TampError
+from symbolic.errors import SymbolicError, SymbolicInputError
+from tamp.errors import InputError, TampError
 
 #: ``tamp bench NAME`` -> module that provides ``main(argv: list[str]) -> int``.
 BENCHMARKS: dict[str, str] = {
@@ -32,15 +33,20 @@ BENCHMARKS: dict[str, str] = {
     "stages": "stages.bench",
     "grasps": "grasping.bench",
     "symbolic": "symbolic.bench",
+    "tasks": "tasks.bench",
 }
 
 #: ``tamp COMMAND`` -> module that provides ``main(argv: list[str]) -> int``.
 COMMANDS: dict[str, tuple[str, str]] = {
+    "plan": ("tasks.plan_cli", "plan a task spec (YAML) end to end and write its solution file"),
+    "check": ("tasks.check", "independent dense check of every segment of a solution file"),
+    "spec": ("tasks.spec_cli", "the task spec's JSON Schema, reference and checks"),
+    "warmup": ("tasks.warmup_cli", "compile the planning kernels once (setup)"),
     "symbolic": ("symbolic.cli", "plan with the symbolic planner alone (PDDL or YAML domains)"),
     "grasps": ("grasping.cli", "build or inspect the grasp database"),
     "robot": ("tamp.core.cli", "robot-model tools (self-collision pairs to skip, ...)"),
     "view": ("web_viewer.cli", "show a solution file in the web viewer (127.0.0.1)"),
-    "demo": ("tasks.demo", "run the main demo (what `make demo` runs)"),
+    "demo": ("tasks.demo", "plan the pick-pour-place task and serve it (what `make demo` runs)"),
 }
 
 _USAGE = """usage: tamp COMMAND [ARGS...]
@@ -88,9 +94,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _run_module(BENCHMARKS[name], rest[1:])
         if command in COMMANDS:
             return _run_module(COMMANDS[command][0], rest)
-    except TampError as error:
+    except (TampError, SymbolicError) as error:
         print(f"tamp {command}: error: {error}", file=sys.stderr)
-        return 1
+        return 2 if isinstance(error, InputError | SymbolicInputError) else 1
     print(f"tamp: unknown command {command!r}\n\n{_usage()}", file=sys.stderr)
     return 2
 

@@ -143,6 +143,11 @@ def resolve_robot(stage: Stage) -> RobotModel:
             f"stage {stage.path!r} has no robot: pass robot= to it or call "
             "stages.builtin.set_robot(task, robot)"
         )
+    if isinstance(robot, RobotModel):
+        # init() runs before the task's clock starts: compile the kernels now, not in a budget
+        from tamp.warmup import warm_up
+
+        warm_up(robot)
     return robot
 
 

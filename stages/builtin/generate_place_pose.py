@@ -70,8 +70,11 @@ class GeneratePlacePose(MonitoringGenerator):
     object's name) the height is computed: the object's lowest point ``clearance`` (m, default
     1 mm, just above the 0.1 mm contact tolerance of the motion checks) above the support's top,
     and a position whose vertical misses the support is skipped (a failure when none is left).
-    Each position is tried at ``z_rotations`` yaws about the world z axis through the object
-    (default by shape: 8 for cylinders and spheres, 4 for square boxes, 2 for other boxes, 1
+    Without ``pose`` and ``region`` the object goes over the support's centre as it is in the
+    monitored state (stacking on an object that moved). Each position is tried at
+    ``z_rotations`` yaws about the world z axis through the object, spread over ``yaw_range``
+    (``(min, max)`` rad, the middles of equal parts) if given, else over a full turn (default
+    by shape: 8 for cylinders and spheres, 4 for square boxes, 2 for other boxes, 1
     for meshes).
 
     Each pose spawns the monitored end state with the properties ``target_pose`` (the object's
@@ -92,6 +95,7 @@ class GeneratePlacePose(MonitoringGenerator):
         samples: int = 4,
         z_rotations: int | None = None,
         clearance: float = 0.001,
+        yaw_range: Sequence[float] | None = None,
         **options: Any,
     ) -> None:
         super().__init__(name, monitored, **options)
@@ -103,6 +107,7 @@ class GeneratePlacePose(MonitoringGenerator):
         p.declare("samples", type=int, default=4, description="positions drawn in the region")
         p.declare("z_rotations", type=int, description="yaws tried per position")
         p.declare("clearance", type=float, default=0.001, description="gap above the support, m")
+        p.declare("yaw_range", type=(tuple, list), description="(min, max) yaw about world z, rad")
         if object is not None:
             p["object"] = object
         if support is not None:
@@ -115,6 +120,8 @@ class GeneratePlacePose(MonitoringGenerator):
         if z_rotations is not None:
             p["z_rotations"] = z_rotations
         p["clearance"] = float(clearance)
+        if yaw_range is not None:
+            p["yaw_range"] = tuple(float(v) for v in yaw_range)
         self._queue: deque[Solution] = deque()
 
     def reset(self) -> None:
@@ -126,8 +133,13 @@ class GeneratePlacePose(MonitoringGenerator):
         if p.get("object") is None:
             raise InputError("no object is set (the name of the held object)")
         pose, region = p.get("pose"), p.get("region")
-        if pose is None and region is None:
-            raise InputError("set a pose or a region to place the object at")
+        if pose is None and region is None and p.get("support") is None:
+            raise InputError("set a pose, a region or a support to place the object at")
+        yaw_range = p.get("yaw_range")
+        if yaw_range is not None:
+            y = np.asarray(yaw_range, dtype=float)
+            if y.shape != (2,) or not np.isfinite(y).all() or y[0] > y[1]:
+                raise InputError(f"yaw_range must be (min, max) rad, got {yaw_range!r}")
         if pose is not None:
             as_pose(pose, f"pose of stage {self.path!r}")
         if region is not None:
@@ -157,8 +169,10 @@ class GeneratePlacePose(MonitoringGenerator):
             return 4 if abs(shape.size[0] - shape.size[1]) < 1e-6 else 2
         return 1
 
-    def _positions(self) -> np.ndarray:
+    def _positions(self, scene: Scene) -> np.ndarray:
         p = self.properties
+        if p.get("region") is None and p.get("pose") is None:
+            return scene.object(p["support"]).X_WO[None, :3, 3].copy()  # over its centre
         if p.get("region") is None:
             return np.asarray(p["pose"], dtype=float)[None, :3, 3].copy()
         x0, x1, y0, y1 = (float(v) for v in p["region"])
@@ -191,12 +205,16 @@ class GeneratePlacePose(MonitoringGenerator):
         spawned = 0
         skipped = []
         n_yaw = self._yaws(shape)
-        for position in self._positions():
+        for position in self._positions(scene):
             if support is not None and not _over(scene.object(support), position):
                 skipped.append(f"({position[0]:.3f}, {position[1]:.3f})")
                 continue
             for k in range(n_yaw):
-                yaw = 2.0 * math.pi * k / n_yaw
+                if p.get("yaw_range") is None:
+                    yaw = 2.0 * math.pi * k / n_yaw
+                else:
+                    lo, hi = (float(v) for v in p["yaw_range"])
+                    yaw = lo + (hi - lo) * (k + 0.5) / n_yaw
                 R = rotation_about((0.0, 0.0, 1.0), yaw) @ R_nominal
                 X = np.eye(4)
                 X[:3, :3] = R

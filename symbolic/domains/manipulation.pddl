@@ -6,6 +6,8 @@
 ;   (obstructs ?b ?o)       b is in the way of grasping o; moving b away clears it
 ;   (blocked ?o)            o cannot be grasped at all
 ;   (cannot-place ?o ?s)    o cannot be put on s (no room, out of reach)
+; A region is a surface that is part of another (part-of region table): an object placed in
+; the region is on the table too, and a pick takes it off everything it stood on.
 (define (domain manipulation)
   (:requirements :strips :typing :negative-preconditions :equality
                  :existential-preconditions :universal-preconditions :conditional-effects)
@@ -21,19 +23,22 @@
     (poured ?from - container ?to - container)
     (obstructs ?b - movable ?o - movable)
     (blocked ?o - movable)
-    (cannot-place ?o - movable ?s - thing))
+    (cannot-place ?o - movable ?s - thing)
+    (part-of ?r - surface ?s - surface))
 
   (:action pick
     :parameters (?o - movable ?s - surface)
     :precondition (and (hand-empty) (on ?o ?s) (clear ?o) (not (blocked ?o))
                        (forall (?b - movable) (not (obstructs ?b ?o))))
     :effect (and (holding ?o) (not (on ?o ?s)) (not (hand-empty))
+                 (forall (?x - thing) (when (on ?o ?x) (not (on ?o ?x))))
                  (forall (?x - movable) (when (obstructs ?o ?x) (not (obstructs ?o ?x))))))
 
   (:action place
     :parameters (?o - movable ?s - surface)
     :precondition (and (holding ?o) (not (cannot-place ?o ?s)))
-    :effect (and (on ?o ?s) (hand-empty) (not (holding ?o))))
+    :effect (and (on ?o ?s) (hand-empty) (not (holding ?o))
+                 (forall (?p - surface) (when (part-of ?s ?p) (on ?o ?p)))))
 
   (:action unstack
     :parameters (?o - movable ?u - movable)

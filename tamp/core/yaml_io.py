@@ -55,8 +55,26 @@ def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> LineDict:
 _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
-def load_yaml(path: str | Path, *, text: str | None = None) -> Any:
-    """Read a YAML file (or ``text``, reported as coming from ``path``).
+class _Yaml12BoolLoader(_LineLoader):
+    """As :class:`_LineLoader`, but only ``true`` and ``false`` are booleans (YAML 1.2): a key
+    such as ``on:`` or ``yes:`` stays a string instead of YAML 1.1's boolean."""
+
+
+_Yaml12BoolLoader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in _LineLoader.yaml_implicit_resolvers.items()
+}
+_Yaml12BoolLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool",
+    __import__("re").compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+    list("tTfF"),
+)
+
+
+def load_yaml(path: str | Path, *, text: str | None = None, yaml12_booleans: bool = False) -> Any:
+    """Read a YAML file (or ``text``, reported as coming from ``path``). With
+    ``yaml12_booleans`` only ``true``/``false`` are booleans (``on``, ``yes``, ``off`` stay
+    strings, as in YAML 1.2).
 
     Raises :class:`~tamp.errors.InputError` naming the file and line when the file is missing or
     is not valid YAML.
@@ -67,7 +85,7 @@ def load_yaml(path: str | Path, *, text: str | None = None) -> Any:
             raise InputError(f"file not found: {path}")
         text = path.read_text(encoding="utf-8")
     try:
-        return yaml.load(text, Loader=_LineLoader)
+        return yaml.load(text, Loader=_Yaml12BoolLoader if yaml12_booleans else _LineLoader)
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         line = f":{mark.line + 1}:{mark.column + 1}" if mark is not None else ""

@@ -1,0 +1,578 @@
+"""The TAMP pipeline: from a task spec to solved stages.
+
+1. **Facts** (:mod:`tasks.facts`): the symbolic state of the start scene.
+2. **Symbolic plan**: the manipulation domain (``symbolic/domains/manipulation.pddl``) orders
+   the actions that reach the spec's goal.
+3. **Expansion**: each action becomes a stage template, all in one stage tree:
+
+   ========== =============================================================================
+   action     stages
+   ========== =============================================================================
+   pick       ``transit`` (Connect) then Pick: approach, grasp (ComputeIK over the grasps),
+              close, attach, lift
+   unstack    the same, off the object below
+   place      ``transfer`` (Connect) then Place: lower, release, detach, retreat, with place
+              poses drawn in the region (or on the support)
+   stack      the same, over the centre of the object below, wherever it is then
+   pour       ``transfer to pour`` (Connect) to a pour pose (the held container upright over
+              the target, ``clearance`` above its top, at several yaws; ComputeIK), then Pour:
+              tilt about the container's mouth, hold, tilt back
+   ========== =============================================================================
+
+   Each action is a serial container named ``"<k> <action> <args>"``, so a failure's stage path
+   names its action. The stage framework solves the tree with alternatives over grasps, IK
+   solutions and placements, cheapest first.
+4. **Setup before the clock**: the kernels are compiled (:func:`tamp.warmup.warm_up`) and the
+   grasps of every movable object are read from the grasp database (simulated in pybullet only
+   where it lacks them) before the planning budget starts; both times are recorded.
+
+The result (:class:`PipelineResult`) holds the symbolic plan, the stage tree, the planning
+result, and writes the solution file with the plan, the action of each stage and the spec.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from stages import SerialContainer, Task
+from stages.builtin import (
+    CartesianPlanner,
+    ComputeIK,
+    Connect,
+    CurrentState,
+    GeneratePlacePose,
+    JointInterpolationPlanner,
+    Pick,
+    Place,
+    Pour,
+    SamplingPlanner,
+    set_robot,
+)
+from stages.builtin.generate_place_pose import lowest_offset
+from symbolic import Planner, SearchLimits, parse_domain, parse_problem
+from symbolic.domains import domain_file
+from symbolic.plan import Plan, PlanStep
+from tamp.core.shapes import Box, Cylinder
+from tamp.errors import InfeasibleError, InputError
+from tasks.facts import SymbolicState, scene_facts, symbolic_problem
+from tasks.spec import ObjectSpec, TaskSpec
+
+__all__ = [
+    "ActionRecord",
+    "PipelineResult",
+    "SymbolicResult",
+    "build_task",
+    "plan_symbolic",
+    "run_pipeline",
+]
+
+log = logging.getLogger(__name__)
+
+#: Output sample spacing of the timed trajectories (s).
+DT = 0.02
+#: Margin (m) kept from a support's edges when places are drawn on it without a region.
+EDGE_MARGIN = 0.05
+
+
+@dataclass(frozen=True)
+class SymbolicResult:
+    """The symbolic side: the plan, the state it started from, the PDDL problem and the time
+    the search took (s)."""
+
+    plan: Plan
+    state: SymbolicState
+    problem_text: str
+    seconds: float
+    algorithm: str
+
+
+@dataclass(frozen=True)
+class ActionRecord:
+    """One action of the symbolic plan and the stage container that carries it out."""
+
+    index: int
+    step: PlanStep
+    stage: Any
+
+    @property
+    def kind(self) -> str:
+        return self.step.name
+
+    @property
+    def label(self) -> str:
+        return f"{self.step.name}({', '.join(self.step.args)})"
+
+
+@dataclass
+class PipelineResult:
+    """Everything one pipeline run made: the spec, the symbolic plan, the stage tree and its
+    planning result, the start state and the setup times (s)."""
+
+    spec: TaskSpec
+    symbolic: SymbolicResult
+    task: Task
+    actions: tuple[ActionRecord, ...]
+    result: Any
+    start: Any
+    setup: Mapping[str, float] = field(default_factory=dict)
+    seed: int = 0
+    timeout: float | None = None
+    max_solutions: int | None = None
+
+    def __bool__(self) -> bool:
+        return bool(self.result)
+
+    @property
+    def solutions(self) -> tuple[Any, ...]:
+        return tuple(self.result.solutions)
+
+    def action_of(self, stage: Any) -> ActionRecord | None:
+        """The action whose container holds ``stage`` (None for the start)."""
+        s = stage
+        while s is not None:
+            for a in self.actions:
+                if a.stage is s:
+                    return a
+            s = getattr(s, "parent", None)
+        return None
+
+    def explanation(self) -> str:
+        """Why planning found nothing, naming the action, the stage and the reason."""
+        if self.result:
+            return ""
+        text = str(self.result.explanation) if self.result.explanation is not None else ""
+        return text or f"no solution ({self.result.reason.value})"
+
+    def pipeline_record(self) -> dict[str, Any]:
+        """The ``pipeline`` section of the solution file: the spec, the symbolic plan with the
+        stage of each action, the setup times."""
+        stage_ids = {id(s): i for i, s in enumerate(self.task.walk())}
+        return {
+            "spec_file": str(self.spec.path),
+            "spec": _plain(self.spec.data),
+            "symbolic": {
+                "problem": self.symbolic.problem_text,
+                "algorithm": self.symbolic.algorithm,
+                "time_s": self.symbolic.seconds,
+                "facts": self.symbolic.state.pddl_facts(),
+                "plan": [
+                    {
+                        "index": a.index,
+                        "action": a.step.name,
+                        "args": list(a.step.args),
+                        "stage": stage_ids.get(id(a.stage)),
+                        "stage_path": a.stage.path,
+                    }
+                    for a in self.actions
+                ],
+            },
+            "setup": dict(self.setup),
+        }
+
+    def write(self, path: str | Path) -> Path:
+        """Write the solution file (``tamp-solution/1`` with the ``pipeline`` section)."""
+        from stages.record import write_solution_file
+
+        return write_solution_file(
+            path,
+            self.task,
+            self.result,
+            self.spec.robot,
+            self.start,
+            description=self.spec.description,
+            seed=self.seed,
+            timeout=self.timeout,
+            max_solutions=self.max_solutions,
+            pipeline=self.pipeline_record(),
+        )
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+# ================================================================================ symbolic
+
+
+def plan_symbolic(spec: TaskSpec, *, extra_facts: Sequence[str] = ()) -> SymbolicResult:
+    """Plan the order of actions for ``spec``'s goal from its start scene. Raises
+    InfeasibleError when the goal cannot be reached symbolically (or the search ran out)."""
+    domain_path = domain_file("manipulation.pddl")
+    domain = parse_domain(domain_path.read_text(encoding="utf-8"), file=str(domain_path))
+    state = scene_facts(spec)
+    text = symbolic_problem(spec, state, tuple(extra_facts))
+    problem = parse_problem(text, domain, file=f"{spec.path.name} (derived problem)")
+    options = spec.planning["symbolic"]
+    t0 = time.perf_counter()
+    result = Planner(domain, problem).plan(
+        search=options["search"], limits=SearchLimits(time_s=options["time_limit"])
+    )
+    seconds = time.perf_counter() - t0
+    if not result:
+        facts = " ".join(state.pddl_facts())
+        raise InfeasibleError(
+            f"{spec.path.name}: the goal {', '.join(map(str, spec.goal))} cannot be reached "
+            f"symbolically ({result.status.value}); the start scene gives: {facts}"
+        )
+    assert result.plan is not None
+    return SymbolicResult(result.plan, state, text, seconds, str(result.algorithm))
+
+
+# ================================================================================ expansion
+
+
+def _sampling(options: Mapping[str, Any]) -> SamplingPlanner:
+    return SamplingPlanner(
+        planner=options["planner"],
+        time_limit=options["time_limit"],
+        simplify_time=options["simplify_time"],
+        velocity_scale=options["velocity_scale"],
+        acceleration_scale=options["acceleration_scale"],
+        dt=DT,
+    )
+
+
+def _footprint(obj: ObjectSpec, margin: float) -> tuple[float, float, float, float]:
+    """``(x_min, x_max, y_min, y_max)`` of a support's top, ``margin`` m in from its edges
+    (an axis-aligned box or a cylinder; its bounding square otherwise)."""
+    p = obj.X_WO[:3, 3]
+    shape = obj.shape
+    if isinstance(shape, Box):
+        R = obj.X_WO[:3, :3]
+        half = np.abs(R[:2, :]) @ (np.asarray(shape.size) / 2.0)
+    elif isinstance(shape, Cylinder):
+        half = np.full(2, shape.radius / math.sqrt(2.0))
+    else:
+        half = np.full(2, shape.bounding_radius() / 2.0)
+    hx, hy = (max(0.0, float(h) - margin) for h in half)
+    return (p[0] - hx, p[0] + hx, p[1] - hy, p[1] + hy)
+
+
+def _serial(name: str, *children: Any) -> SerialContainer:
+    container = SerialContainer(name)
+    container.add(*children)
+    return container
+
+
+@dataclass
+class _Builder:
+    """Builds the stage tree of a symbolic plan, tracking which stage last changed the scene
+    and which pick holds each object."""
+
+    spec: TaskSpec
+    grasps: Mapping[str, Sequence[Any]]
+    last_scene_stage: Any = None
+    holding_stage: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def actions(self) -> Mapping[str, Any]:
+        return self.spec.planning["actions"]
+
+    def support_of(self, surface: str) -> str:
+        region = self.spec.region(surface)
+        return region.support if region is not None else surface
+
+    def pick(self, k: int, obj: str, below: str) -> SerialContainer:
+        o = self.actions["pick"]
+        transit = Connect("transit", _sampling(self.actions["transit"]))
+        pick = Pick(
+            "pick",
+            object=obj,
+            monitored=self.last_scene_stage,
+            support=self.support_of(below),
+            grasp_options={"grasps": tuple(self.grasps[obj]), "k": o["grasps"]},
+            approach_min_distance=o["approach"][0],
+            approach_max_distance=o["approach"][1],
+            lift_min_distance=o["lift"][0],
+            lift_max_distance=o["lift"][1],
+            max_ik_solutions=o["ik_solutions"],
+            cartesian=CartesianPlanner(dt=DT),
+            gripper_solver=JointInterpolationPlanner(dt=DT),
+        )
+        self.last_scene_stage = pick
+        self.holding_stage[obj] = pick
+        return _serial(f"{k} pick {obj}", transit, pick)
+
+    def place(self, k: int, obj: str, where: str, *, stack: bool) -> SerialContainer:
+        o = self.actions["place"]
+        held_by = self.holding_stage.get(obj)
+        if held_by is None:
+            raise InputError(f"action {k}: {obj!r} is placed but no earlier pick holds it")
+        region = None if stack else self.spec.region(where)
+        support = where if stack else self.support_of(where)
+        options: dict[str, Any] = {
+            "object": obj,
+            "support": support,
+            "clearance": o["clearance"],
+            "forwarded_properties": ("grasp",),
+        }
+        if o["yaws"] is not None:
+            options["z_rotations"] = o["yaws"]
+        if region is not None:
+            options["region"] = region.bounds
+            options["samples"] = region.samples
+            if region.yaw is not None:
+                options["yaw_range"] = region.yaw
+        elif not stack:
+            options["region"] = _footprint(self.spec.object(support), EDGE_MARGIN)
+            options["samples"] = o["samples"]
+        generator = GeneratePlacePose("generate place pose", held_by, **options)
+        transfer = Connect("transfer", _sampling(self.actions["transfer"]))
+        place = Place(
+            "place",
+            object=obj,
+            monitored=held_by,
+            support=support,
+            place_generator=generator,
+            lower_min_distance=o["lower"][0],
+            lower_max_distance=o["lower"][1],
+            retreat_min_distance=o["retreat"][0],
+            retreat_max_distance=o["retreat"][1],
+            max_ik_solutions=o["ik_solutions"],
+            cartesian=CartesianPlanner(dt=DT),
+            gripper_solver=JointInterpolationPlanner(dt=DT),
+        )
+        self.last_scene_stage = place
+        del self.holding_stage[obj]
+        verb = "stack" if stack else "place"
+        return _serial(f"{k} {verb} {obj} on {where}", transfer, place)
+
+    def pour(self, k: int, held: str, target: str) -> SerialContainer:
+        o = self.actions["pour"]
+        held_by = self.holding_stage.get(held)
+        if held_by is None:
+            raise InputError(f"action {k}: {held!r} is poured but no earlier pick holds it")
+        shape = self.spec.object(held).shape
+        height = 2.0 * lowest_offset(shape, np.eye(3))  # the upright container's height
+        pose_generator = GeneratePlacePose(
+            "pour pose",
+            held_by,
+            object=held,
+            support=target,
+            clearance=o["clearance"],
+            z_rotations=o["yaws"],
+            forwarded_properties=("grasp",),
+        )
+        pour_ik = ComputeIK(
+            "pour pose IK",
+            pose_generator,
+            max_ik_solutions=o["ik_solutions"],
+            forwarded_properties=("grasp", "object"),
+        )
+        transfer = Connect("transfer to pour", _sampling(self.actions["transfer"]))
+        pour = Pour(
+            "pour",
+            object=held,
+            target=target,
+            tilt=o["tilt"],
+            hold=o["hold"],
+            height=o["clearance"] + height,  # the pivot: the held container's mouth
+            solver=CartesianPlanner(dt=DT),
+        )
+        return _serial(f"{k} pour {held} into {target}", transfer, pour_ik, pour)
+
+
+def build_task(
+    spec: TaskSpec, plan: Plan, grasps: Mapping[str, Sequence[Any]]
+) -> tuple[Task, tuple[ActionRecord, ...], Any]:
+    """The stage tree of ``plan`` for ``spec`` (see the module docstring), the action record
+    of each step, and the start state. ``grasps`` maps each movable object to its grasps."""
+    robot = spec.robot
+    start = spec.start_state()
+    task = Task(spec.name)
+    set_robot(task, robot)
+    current = CurrentState("start", start)
+    task.add(current)
+    builder = _Builder(spec, grasps, last_scene_stage=current)
+    records = []
+    for k, step in enumerate(plan.steps, start=1):
+        args = step.args
+        if step.name == "pick" or step.name == "unstack":
+            stage = builder.pick(k, args[0], args[1])
+        elif step.name == "place":
+            stage = builder.place(k, args[0], args[1], stack=False)
+        elif step.name == "stack":
+            stage = builder.place(k, args[0], args[1], stack=True)
+        elif step.name == "pour":
+            stage = builder.pour(k, args[0], args[1])
+        else:
+            raise InputError(f"the symbolic plan has an action {step.name!r} that has no stages")
+        task.add(stage)
+        records.append(ActionRecord(k, step, stage))
+    return task, tuple(records), start
+
+
+# ================================================================================ setup
+
+
+def annotated_grasps(spec: TaskSpec, name: str, robot: Any) -> list[Any]:
+    """The spec's annotated grasps of object ``name`` as :class:`grasping.Grasp` values."""
+    from grasping import load_gripper
+    from grasping.database import Grasp
+    from tamp.core.transforms import quat_wxyz_from_rotation
+
+    g = spec.grasps.get(name)
+    if g is None:
+        return []
+    ee_name = next(iter(robot.end_effectors))
+    ee = robot.end_effectors[ee_name]
+    gripper = load_gripper(str(robot.config.source), ee_name)
+    shape = spec.object(name).shape
+    out = []
+    for i, (X_OG, width) in enumerate(zip(g.X_OG, g.widths, strict=True)):
+        closing = X_OG[:3, 1]
+        if width is None:
+            width = _extent(shape, closing)
+        opening = min(gripper.width_open, width + 0.02)
+        out.append(
+            Grasp(
+                index=10_000 + i,
+                kind="annotated",
+                tool_frame=ee.tool_frame.name,
+                p_OG=tuple(float(v) for v in X_OG[:3, 3]),
+                quat_OG_wxyz=tuple(float(v) for v in quat_wxyz_from_rotation(X_OG[:3, :3])),
+                opening=float(opening),
+                finger_positions=tuple(float(v) for v in gripper.joint_values(opening)),
+                approach_O=tuple(float(v) for v in X_OG[:3, 2]),
+                closing_O=tuple(float(v) for v in closing),
+                object_width=float(width),
+                score=1.0,
+                holds=True,
+                trials=(),
+            )
+        )
+    return out
+
+
+def _extent(shape: Any, d_O: np.ndarray) -> float:
+    """The shape's width (m) along the unit direction ``d_O`` through its centre."""
+    d = np.abs(np.asarray(d_O, dtype=float))
+    if isinstance(shape, Box):
+        return float(
+            2.0
+            * np.min(np.where(d > 1e-9, np.asarray(shape.size) / 2.0 / np.maximum(d, 1e-9), np.inf))
+        )
+    if isinstance(shape, Cylinder):
+        radial = math.hypot(d[0], d[1])
+        limits = [
+            shape.radius / radial if radial > 1e-9 else math.inf,
+            shape.length / 2 / d[2] if d[2] > 1e-9 else math.inf,
+        ]
+        return float(2.0 * min(limits))
+    return float(2.0 * shape.bounding_radius())
+
+
+def object_grasps(
+    spec: TaskSpec, *, seed: int = 0, workers: int | None = None
+) -> dict[str, list[Any]]:
+    """The grasps of every movable object that the plan may pick: the annotated ones and the
+    database's (simulated only where the database lacks them), as the spec's ``grasps.use``
+    says. Raises InfeasibleError for an object no grasp holds."""
+    from grasping import GraspObject, TrialSettings, best_grasps
+
+    robot = spec.robot
+    pick = spec.planning["actions"]["pick"]
+    database = spec.planning["grasp_database"]
+    if database is not None:
+        database = str((spec.path.parent / database).resolve())
+    out: dict[str, list[Any]] = {}
+    for obj in spec.objects:
+        if not obj.movable:
+            continue
+        annotated = annotated_grasps(spec, obj.name, robot)
+        g = spec.grasps.get(obj.name)
+        found: list[Any] = list(annotated)
+        if g is None or g.use == "before":
+            result = best_grasps(
+                GraspObject(obj.shape, mass=obj.mass, friction=obj.friction),
+                pick["grasps"],
+                name=obj.name,
+                database=database,
+                trial_settings=TrialSettings(trials=pick["trials"]),
+                seed=seed,
+                workers=workers,
+                progress=False,
+            )
+            found.extend(result.grasps)
+            if not found:
+                raise InfeasibleError(
+                    f"{spec.path.name}: no grasp of {obj.name!r} holds: {result.message}"
+                )
+        out[obj.name] = found
+    return out
+
+
+# ================================================================================ run
+
+
+def run_pipeline(
+    spec: TaskSpec,
+    *,
+    solutions: int | None = None,
+    timeout: float | None = None,
+    seed: int | None = None,
+    workers: int | None = None,
+) -> PipelineResult:
+    """Plan ``spec``: symbolic plan, stage tree, solve. ``solutions``, ``timeout`` (s, of
+    planning only) and ``seed`` override the spec's ``planning`` values. The kernels are
+    compiled and the grasps read before the clock starts (``setup`` records how long).
+    Raises InputError for a spec the stages cannot be built from and InfeasibleError when the
+    goal cannot be reached symbolically; a geometric failure is a result whose
+    :meth:`~PipelineResult.explanation` names the action, the stage and the reason."""
+    from tamp.warmup import warm_up
+
+    planning = spec.planning
+    solutions = planning["solutions"] if solutions is None else solutions
+    timeout = planning["timeout"] if timeout is None else timeout
+    seed = planning["seed"] if seed is None else seed
+    setup: dict[str, float] = {}
+
+    t0 = time.perf_counter()
+    symbolic = plan_symbolic(spec)
+    setup["symbolic_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    warm = warm_up(spec.robot)
+    setup["compile_s"] = warm.seconds if warm.fresh else 0.0
+    setup["warm_up_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    picked = {s.args[0] for s in symbolic.plan.steps if s.name in ("pick", "unstack")}
+    grasps = {
+        k: v for k, v in object_grasps(spec, seed=seed, workers=workers).items() if k in picked
+    }
+    setup["grasps_s"] = time.perf_counter() - t0
+
+    task, actions, start = build_task(spec, symbolic.plan, grasps)
+    result = task.plan(solutions, timeout=timeout, seed=seed)
+    log.info(
+        "%s: %d solution(s) in %.2f s (%s)",
+        spec.name,
+        len(result.solutions),
+        result.elapsed,
+        result.reason.value,
+    )
+    return PipelineResult(
+        spec=spec,
+        symbolic=symbolic,
+        task=task,
+        actions=actions,
+        result=result,
+        start=start,
+        setup=setup,
+        seed=seed,
+        timeout=timeout,
+        max_solutions=solutions,
+    )

@@ -1,0 +1,124 @@
+"""``tamp plan TASK.yaml``: plan a task spec end to end and write its solution file.
+
+``tamp plan TASK.yaml [--out FILE] [--solutions K] [--timeout S] [--seed N] [--view]
+[--port P] [--no-browser] [--json]``
+
+Prints the symbolic plan, a table of the stage tree (solutions, failures, compute time per
+stage) and the best cost; writes the solution file (default ``out/<task>_solution.json``);
+``--view`` then serves it in the web viewer on 127.0.0.1 until Ctrl-C. Exit status 0 with a
+solution, 1 without one (the explanation names the action, the stage and the reason), 2 for a
+spec that cannot be read (file:line and key).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["format_summary", "main", "stage_table"]
+
+log = logging.getLogger(__name__)
+
+
+def stage_table(task: Any) -> str:
+    """One line per stage, indented by depth: solutions, failures, compute time (s)."""
+    rows = []
+    for stage in task.walk():
+        depth = stage.path.count("/")
+        name = "  " * depth + stage.name
+        rows.append((name, len(stage.solutions), stage.num_failures, stage.compute_time))
+    width = max(len(r[0]) for r in rows)
+    lines = [f"{'stage':<{width}}  {'solved':>6}  {'failed':>6}  {'time s':>7}"]
+    lines += [f"{n:<{width}}  {s:>6}  {f:>6}  {t:>7.3f}" for n, s, f, t in rows]
+    return "\n".join(lines)
+
+
+def format_summary(run: Any) -> str:
+    """The symbolic plan, the stage table and the outcome of a pipeline run."""
+    lines = ["symbolic plan:"]
+    for a in run.actions:
+        lines.append(f"  {a.index}. {a.label}")
+    if not run.actions:
+        lines.append("  (empty: the goal holds at the start)")
+    lines.append(f"  ({run.symbolic.algorithm}, {run.symbolic.seconds * 1000:.1f} ms)")
+    lines.append("")
+    lines.append(stage_table(run.task))
+    lines.append("")
+    result = run.result
+    setup = run.setup
+    lines.append(
+        f"setup (not in the budget): compile {setup.get('compile_s', 0.0):.1f} s, "
+        f"warm-up {setup.get('warm_up_s', 0.0):.1f} s, grasps {setup.get('grasps_s', 0.0):.1f} s"
+    )
+    if result:
+        costs = ", ".join(f"{c:.2f}" for c in result.costs[:5])
+        lines.append(
+            f"{len(result.solutions)} solution(s) in {result.elapsed:.2f} s "
+            f"(stopped: {result.reason.value}); best cost {result.costs[0]:.2f} s; costs {costs}"
+        )
+    else:
+        lines.append(f"no solution in {result.elapsed:.2f} s (stopped: {result.reason.value})")
+        lines.append(run.explanation())
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="tamp plan", description=__doc__.splitlines()[0])
+    parser.add_argument("task", type=Path, help="task spec (YAML)")
+    parser.add_argument("--out", type=Path, default=None, help="solution file to write")
+    parser.add_argument("--solutions", type=int, default=None, help="solutions to find")
+    parser.add_argument("--timeout", type=float, default=None, help="planning budget (s)")
+    parser.add_argument("--seed", type=int, default=None, help="random seed")
+    parser.add_argument("--view", action="store_true", help="serve the result in the viewer")
+    parser.add_argument("--port", type=int, default=8080, help="viewer port on 127.0.0.1")
+    parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    parser.add_argument("--json", action="store_true", help="last line: one JSON object")
+    args = parser.parse_args(argv)
+    if args.solutions is not None and args.solutions < 1:
+        parser.error(f"--solutions must be >= 1, got {args.solutions}")
+    if args.timeout is not None and not args.timeout > 0:
+        parser.error(f"--timeout must be > 0 s, got {args.timeout}")
+    if args.seed is not None and args.seed < 0:
+        parser.error(f"--seed must be >= 0, got {args.seed}")
+
+    from tasks.pipeline import run_pipeline
+    from tasks.spec import load_task_spec
+
+    spec = load_task_spec(args.task)
+    out = args.out or Path("out") / f"{spec.name}_solution.json"
+    run = run_pipeline(spec, solutions=args.solutions, timeout=args.timeout, seed=args.seed)
+    print(format_summary(run))
+    path = run.write(out)
+    print(f"wrote {path}")
+    if args.json:
+        result = run.result
+        print(
+            json.dumps(
+                {
+                    "task": spec.name,
+                    "solutions": len(result.solutions),
+                    "costs": list(result.costs),
+                    "elapsed_s": result.elapsed,
+                    "stop_reason": result.reason.value,
+                    "plan": [a.label for a in run.actions],
+                    "explanation": run.explanation() or None,
+                    "out": str(path),
+                }
+            )
+        )
+    if args.view:
+        from web_viewer.cli import main as view
+
+        view_args = [str(path), "--port", str(args.port), "--play"]
+        if args.no_browser:
+            view_args.append("--no-browser")
+        view(view_args)
+    return 0 if run.result else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,400 @@
+"""The task spec's schema (:data:`TASK_SCHEMA`): every key, its type, unit, default and meaning.
+
+The one source of the validation (:func:`tasks.spec.load_task_spec`), of the JSON Schema for
+editors (``tamp spec schema``) and of ``docs/task_spec.md`` (``tamp spec docs``). Units are
+metres, radians, seconds and kilograms; positions are in the world frame (the robot's base at
+the origin).
+"""
+
+from __future__ import annotations
+
+import math
+
+from tasks.schema import (
+    Bool,
+    Field,
+    Fields,
+    Integer,
+    ListOf,
+    MapOf,
+    Number,
+    OneOf,
+    String,
+    Tagged,
+    Vector,
+)
+
+__all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "TASK_SCHEMA"]
+
+NAME = r"[a-z][a-z0-9_-]*"
+_POSITIVE = Number(minimum=0.0, exclusive_minimum=True)
+_NON_NEGATIVE = Number(minimum=0.0)
+_UNIT = Number(minimum=0.0, maximum=1.0)
+
+#: Named colours for ``objects[].color`` (RGBA in [0, 1]).
+COLORS: dict[str, tuple[float, float, float, float]] = {
+    "red": (0.85, 0.2, 0.2, 1.0),
+    "green": (0.25, 0.7, 0.3, 1.0),
+    "blue": (0.15, 0.45, 0.85, 1.0),
+    "yellow": (0.95, 0.8, 0.2, 1.0),
+    "orange": (0.95, 0.55, 0.15, 1.0),
+    "purple": (0.6, 0.3, 0.75, 1.0),
+    "white": (0.95, 0.95, 0.95, 1.0),
+    "grey": (0.6, 0.6, 0.6, 1.0),
+    "black": (0.1, 0.1, 0.1, 1.0),
+    "brown": (0.62, 0.45, 0.3, 1.0),
+    "glass": (0.75, 0.85, 0.95, 0.45),
+}
+
+_SHAPE = Tagged(
+    name="shape",
+    variants={
+        "box": Fields(
+            {
+                "size": Field(
+                    Vector(3, _POSITIVE), "full extents along x, y, z", required=True, unit="m"
+                )
+            },
+            name="box",
+        ),
+        "cylinder": Fields(
+            {
+                "radius": Field(_POSITIVE, "radius", required=True, unit="m"),
+                "length": Field(
+                    _POSITIVE, "height along the object's z axis", required=True, unit="m"
+                ),
+            },
+            name="cylinder",
+        ),
+        "sphere": Fields(
+            {"radius": Field(_POSITIVE, "radius", required=True, unit="m")}, name="sphere"
+        ),
+        "mesh": Fields(
+            {
+                "path": Field(
+                    String(), "mesh file (STL, OBJ, DAE), relative to the spec file", required=True
+                ),
+                "scale": Field(
+                    OneOf((_POSITIVE, Vector(3, _POSITIVE))), "scale factor(s)", default=1.0
+                ),
+            },
+            name="mesh",
+        ),
+    },
+)
+
+_POSE = Fields(
+    {
+        "xyz": Field(Vector(3), "position of the object's frame in the world", unit="m"),
+        "rpy": Field(
+            Vector(3),
+            "roll, pitch, yaw about the world's x, y, z (applied in that order)",
+            default=[0.0, 0.0, 0.0],
+            unit="rad",
+        ),
+        "on": Field(
+            String(pattern=NAME),
+            "a support (or stackable object) this object stands on, upright: its height is "
+            "computed",
+        ),
+        "xy": Field(Vector(2), "with `on`: the position in the world's x and y", unit="m"),
+        "yaw": Field(
+            Number(), "with `on`: the rotation about the world's z axis", default=0.0, unit="rad"
+        ),
+    },
+    name="pose",
+    description="Either `xyz` (and `rpy`), or `on` with `xy` (and `yaw`): the object then stands "
+    "upright on that support, its lowest point touching the support's top.",
+)
+
+_LIQUID = Fields(
+    {
+        "particles": Field(
+            Integer(minimum=1), "number of liquid spheres (physics replay)", default=30
+        ),
+        "radius": Field(_POSITIVE, "radius of each sphere", default=0.006, unit="m"),
+        "density": Field(_POSITIVE, "density of the liquid", default=1000.0, unit="kg/m^3"),
+    },
+    name="liquid",
+)
+
+_OBJECT = Fields(
+    {
+        "name": Field(
+            String(pattern=NAME), "unique name, used by the goal and the regions", required=True
+        ),
+        "shape": Field(_SHAPE, "the geometry, in the object's frame (centred)", required=True),
+        "pose": Field(_POSE, "where the object is at the start", required=True),
+        "color": Field(
+            OneOf((String(enum=tuple(COLORS)), Vector((3, 4), _UNIT))),
+            "a colour name or RGB(A) in [0, 1]",
+            default="grey",
+        ),
+        "movable": Field(Bool(), "the robot may pick it", default=False),
+        "mass": Field(_POSITIVE, "mass (needed for a movable object)", unit="kg"),
+        "friction": Field(_NON_NEGATIVE, "Coulomb friction coefficient", default=0.8),
+        "role": Field(
+            String(enum=("support", "container", "obstacle")),
+            "what the object is for: things stand on a support, are poured into a container, "
+            "an obstacle is only in the way",
+        ),
+        "holds": Field(String(enum=("liquid",)), "what a container holds at the start"),
+        "liquid": Field(_LIQUID, "the liquid of a container that holds liquid (physics replay)"),
+        "stackable": Field(
+            Bool(), "other objects may be stacked on it (default: true for a movable box)"
+        ),
+    },
+    name="object",
+)
+
+_REGION = Fields(
+    {
+        "name": Field(String(pattern=NAME), "unique name, used by the goal", required=True),
+        "support": Field(
+            String(pattern=NAME), "the support object the region lies on", required=True
+        ),
+        "center": Field(
+            Vector(2), "centre of the region in the world's x, y", required=True, unit="m"
+        ),
+        "size": Field(
+            Vector(2, _POSITIVE), "extent along the world's x and y", required=True, unit="m"
+        ),
+        "yaw": Field(
+            Vector(2),
+            "allowed yaw range [min, max] of a placed object about the world's z",
+            unit="rad",
+        ),
+        "samples": Field(Integer(minimum=1), "place positions drawn in the region", default=4),
+    },
+    name="region",
+)
+
+_GRASP_FRAME = Fields(
+    {
+        "xyz": Field(
+            Vector(3), "the tool frame's origin in the object's frame", required=True, unit="m"
+        ),
+        "rpy": Field(
+            Vector(3),
+            "the tool frame's orientation in the object's frame",
+            default=[0.0, 0.0, 0.0],
+            unit="rad",
+        ),
+        "width": Field(
+            _POSITIVE, "the object's width between the fingers (default: from the shape)", unit="m"
+        ),
+    },
+    name="grasp frame",
+)
+
+_GRASPS = Fields(
+    {
+        "use": Field(
+            String(enum=("before", "instead")),
+            "try these before the database's grasps, or use only these",
+            default="before",
+        ),
+        "frames": Field(ListOf(_GRASP_FRAME, min_items=1), "annotated grasp frames", required=True),
+    },
+    name="grasps",
+)
+
+_MOTION = Fields(
+    {
+        "planner": Field(
+            String(), "motion planner (tamp.motion.planning.PLANNERS)", default="rrt_connect"
+        ),
+        "time_limit": Field(_POSITIVE, "budget of one planning query", default=3.0, unit="s"),
+        "simplify_time": Field(_POSITIVE, "path simplification budget", default=0.5, unit="s"),
+        "velocity_scale": Field(
+            Number(minimum=0.0, maximum=1.0, exclusive_minimum=True),
+            "fraction of the joint velocity limits",
+            default=1.0,
+        ),
+        "acceleration_scale": Field(
+            Number(minimum=0.0, maximum=1.0, exclusive_minimum=True),
+            "fraction of the joint acceleration limits",
+            default=1.0,
+        ),
+    },
+    name="motion",
+)
+
+_PICK = Fields(
+    {
+        "grasps": Field(
+            Integer(minimum=1), "grasps taken from the database per object, best first", default=8
+        ),
+        "ik_solutions": Field(Integer(minimum=1), "IK solutions per grasp", default=2),
+        "approach": Field(
+            Vector(2, _NON_NEGATIVE),
+            "[min, max] approach distance along the tool axis",
+            default=[0.05, 0.1],
+            unit="m",
+        ),
+        "lift": Field(
+            Vector(2, _NON_NEGATIVE),
+            "[min, max] lift distance, straight up",
+            default=[0.05, 0.1],
+            unit="m",
+        ),
+        "trials": Field(
+            Integer(minimum=1), "pybullet trials per grasp candidate (database)", default=3
+        ),
+    },
+    name="pick",
+)
+
+_PLACE = Fields(
+    {
+        "ik_solutions": Field(Integer(minimum=1), "IK solutions per place pose", default=2),
+        "yaws": Field(Integer(minimum=1), "yaws tried per place position (default: by shape)"),
+        "samples": Field(
+            Integer(minimum=1), "place positions drawn on a support without a region", default=4
+        ),
+        "lower": Field(
+            Vector(2, _NON_NEGATIVE),
+            "[min, max] lowering distance, straight down",
+            default=[0.03, 0.1],
+            unit="m",
+        ),
+        "retreat": Field(
+            Vector(2, _NON_NEGATIVE),
+            "[min, max] retreat distance along the tool axis",
+            default=[0.05, 0.1],
+            unit="m",
+        ),
+        "clearance": Field(
+            _NON_NEGATIVE, "gap between the placed object and its support", default=0.001, unit="m"
+        ),
+    },
+    name="place",
+)
+
+_POUR = Fields(
+    {
+        "tilt": Field(
+            Number(minimum=0.0, maximum=math.pi, exclusive_minimum=True),
+            "tilt angle",
+            default=round(math.radians(100.0), 6),
+            unit="rad",
+        ),
+        "hold": Field(_NON_NEGATIVE, "time held tilted", default=1.0, unit="s"),
+        "clearance": Field(
+            _NON_NEGATIVE,
+            "gap between the held container's bottom and the target's top before the tilt",
+            default=0.03,
+            unit="m",
+        ),
+        "yaws": Field(
+            Integer(minimum=1),
+            "yaws of the held container about the vertical tried at the pour pose",
+            default=8,
+        ),
+        "ik_solutions": Field(Integer(minimum=1), "IK solutions per pour pose", default=2),
+    },
+    name="pour",
+)
+
+_ACTIONS = Fields(
+    {
+        "transit": Field(_MOTION, "free motion with an empty hand (before a pick)", default={}),
+        "transfer": Field(
+            _MOTION, "free motion holding an object (before a place or a pour)", default={}
+        ),
+        "pick": Field(_PICK, "pick and unstack", default={}),
+        "place": Field(_PLACE, "place and stack", default={}),
+        "pour": Field(_POUR, "pour", default={}),
+    },
+    name="actions",
+)
+
+_SYMBOLIC = Fields(
+    {
+        "search": Field(
+            String(enum=("astar", "wastar", "gbfs", "lazy-gbfs", "bidirectional", "optimal")),
+            "symbolic search",
+            default="astar",
+        ),
+        "time_limit": Field(_POSITIVE, "budget of the symbolic search", default=10.0, unit="s"),
+    },
+    name="symbolic",
+)
+
+_PLANNING = Fields(
+    {
+        "solutions": Field(Integer(minimum=1), "complete solutions to find", default=1),
+        "timeout": Field(
+            _POSITIVE,
+            "planning budget (compiling and grasp trials are not counted)",
+            default=60.0,
+            unit="s",
+        ),
+        "seed": Field(
+            Integer(minimum=0),
+            "random seed: the same spec and seed give the same solutions",
+            default=0,
+        ),
+        "grasp_database": Field(String(), "grasp database folder (default: the user's cache)"),
+        "symbolic": Field(_SYMBOLIC, "the symbolic planner", default={}),
+        "actions": Field(_ACTIONS, "options of the stages of each kind of action", default={}),
+    },
+    name="planning",
+)
+
+#: The task spec's schema: the validation, ``docs/task_spec.md`` and the JSON Schema.
+TASK_SCHEMA = Fields(
+    {
+        "name": Field(String(), "task name (default: the file's stem)"),
+        "description": Field(String(), "one line for people", default=""),
+        "robot": Field(
+            OneOf(
+                (
+                    String(),
+                    Fields(
+                        {
+                            "config": Field(
+                                String(),
+                                "robot config YAML (names the URDF), relative to the spec",
+                                required=True,
+                            )
+                        },
+                        name="robot",
+                    ),
+                )
+            ),
+            "a built-in robot's name, or a robot config",
+            default="panda",
+        ),
+        "start": Field(
+            OneOf((String(), ListOf(Number()), MapOf(Number()))),
+            "the robot's start: a named pose, a full joint vector, or {joint: value}",
+            default="ready",
+            unit="rad, m",
+        ),
+        "objects": Field(ListOf(_OBJECT, min_items=1), "the scene", required=True),
+        "regions": Field(ListOf(_REGION), "named places on supports", default=[]),
+        "grasps": Field(
+            MapOf(_GRASPS, key=String(pattern=NAME)), "annotated grasps per object name", default={}
+        ),
+        "goal": Field(
+            OneOf((String(), ListOf(String(), min_items=1))),
+            "symbolic literals that must hold at the end: `poured(bottle, glass)`, "
+            "`on(bottle, right_region)`, `not on(a, b)`",
+            required=True,
+        ),
+        "planning": Field(_PLANNING, "planning options", default={}),
+    },
+    name="task",
+)
+
+#: Goal predicates and their argument kinds (``movable``, ``container``, ``place``: a support,
+#: a region or a stackable object).
+GOAL_PREDICATES: dict[str, tuple[str, ...]] = {
+    "on": ("movable", "place"),
+    "poured": ("container", "container"),
+    "holding": ("movable",),
+    "clear": ("movable",),
+    "filled": ("container",),
+    "hand-empty": (),
+}
