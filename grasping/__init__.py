@@ -31,8 +31,6 @@ from grasping.gripper import GripperGeometry as GripperGeometry
 from grasping.gripper import GripperModel as GripperModel
 from grasping.gripper import load_gripper as load_gripper
 from grasping.objects import GraspObject as GraspObject
-from grasping.task_objects import TaskObject as TaskObject
-from grasping.task_objects import read_task_objects as read_task_objects
 from grasping.trial import TrialResult as TrialResult
 from grasping.trial import TrialSettings as TrialSettings
 from grasping.trial import run_trial as run_trial
@@ -48,7 +46,6 @@ __all__ = [
     "GraspSet",
     "GripperGeometry",
     "GripperModel",
-    "TaskObject",
     "TrialPool",
     "TrialResult",
     "TrialSettings",
@@ -58,6 +55,5 @@ __all__ = [
     "evaluate_candidates",
     "generate_candidates",
     "load_gripper",
-    "read_task_objects",
     "run_trial",
 ]

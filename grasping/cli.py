@@ -8,6 +8,10 @@
 
 ``--db DIR`` picks the database folder (default ``$TAMP_CACHE_DIR/grasps`` or
 ``~/.cache/tamp/grasps``).
+
+This package sits below the task layer and does not read task specs: :func:`build_objects`
+takes the objects as data, and :func:`main` takes a ``read_objects(path)`` callable for
+``build``. ``tamp grasps`` runs through ``tasks.grasps_cli``, which passes the task-spec reader.
 """
 
 from __future__ import annotations
@@ -16,17 +20,21 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from grasping.api import build_grasps
 from grasping.database import GraspDatabase
 from grasping.evaluate import TrialPool
 from grasping.gripper import load_gripper
-from grasping.task_objects import read_task_objects
+from grasping.objects import GraspObject
 from grasping.trial import TrialSettings
 from tamp.errors import InputError
 
-__all__ = ["main"]
+__all__ = ["ReadObjects", "build_objects", "main"]
+
+#: Reads a task file: its movable objects as ``(name, GraspObject)`` pairs, in file order.
+ReadObjects = Callable[[Path], Sequence[tuple[str, GraspObject]]]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -36,7 +44,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     build = sub.add_parser("build", help="evaluate the grasps of a task's movable objects")
-    build.add_argument("task", type=Path, help="task YAML file with an 'objects' list")
+    build.add_argument("task", type=Path, help="task spec (YAML)")
     build.add_argument("--object", action="append", default=[], help="only this object (repeat)")
     build.add_argument("--robot", default="panda", help="robot config name or file (panda)")
     build.add_argument("--end-effector", default="hand", help="end effector of the robot (hand)")
@@ -60,48 +68,92 @@ def _vector(v: list[float] | tuple[float, ...], scale: float = 1.0, digits: int 
     return "(" + ", ".join(f"{x * scale:.{digits}f}" for x in v) + ")"
 
 
-def _build(args: argparse.Namespace) -> int:
-    objects = read_task_objects(args.task)
-    chosen = [o for o in objects if o.movable and (not args.object or o.name in args.object)]
-    unknown = set(args.object) - {o.name for o in objects}
+def build_objects(
+    objects: Iterable[tuple[str, GraspObject]],
+    *,
+    db: Path | str | None = None,
+    robot: str | Path = "panda",
+    end_effector: str = "hand",
+    seed: int = 0,
+    trials: int | None = None,
+    force: float | None = None,
+    workers: int | None = None,
+    progress: bool | None = None,
+    only: Iterable[str] = (),
+    source: str | Path | None = None,
+) -> int:
+    """Evaluate the grasps of ``objects`` (``(name, GraspObject)`` pairs) into the database at
+    ``db`` (default: the user's cache) and print a line per object; returns the exit code (0).
+
+    ``only`` keeps the objects of those names; a name not among ``objects`` is an InputError.
+    ``trials`` (per candidate) and ``force`` (grasp force per finger, N) override the
+    :class:`~grasping.trial.TrialSettings` defaults; ``progress`` as in
+    :func:`~grasping.api.build_grasps`. ``source`` (the task file) prefixes the messages.
+    """
+    objects = list(objects)
+    only = list(only)
+    prefix = f"{source}: " if source is not None else ""
+    unknown = set(only) - {name for name, _ in objects}
     if unknown:
-        raise InputError(f"{args.task}: no object named {', '.join(sorted(unknown))}")
+        raise InputError(f"{prefix}no movable object named {', '.join(sorted(unknown))}")
+    chosen = [(name, obj) for name, obj in objects if not only or name in only]
     if not chosen:
-        print(f"{args.task}: no movable objects to build grasps for")
+        print(f"{prefix}no movable objects to build grasps for")
         return 0
-    gripper = load_gripper(args.robot, args.end_effector)
+    gripper = load_gripper(robot, end_effector)
     settings = TrialSettings(
-        **({"trials": args.trials} if args.trials is not None else {}),
-        **({"grasp_force": args.force} if args.force is not None else {}),
+        **({"trials": trials} if trials is not None else {}),
+        **({"grasp_force": force} if force is not None else {}),
     )
-    database = GraspDatabase(args.db)
-    with TrialPool(args.workers) as pool:
-        for obj in chosen:
-            assert obj.grasp_object is not None  # movable objects always have one
+    database = GraspDatabase(db)
+    with TrialPool(workers) as pool:
+        for name, obj in chosen:
             start = time.perf_counter()
             result = build_grasps(
-                obj.grasp_object,
-                name=obj.name,
+                obj,
+                name=name,
                 gripper=gripper,
                 database=database,
                 trial_settings=settings,
-                seed=args.seed,
+                seed=seed,
                 pool=pool,
-                progress=False if args.no_progress else None,
+                progress=progress,
             )
             elapsed = time.perf_counter() - start
             holding = [g for g in result.grasps if g.holds]
             if not result.candidates:
-                print(f"{obj.name}: {result.message}")
+                print(f"{name}: {result.message}")
                 continue
             best = f", best score {holding[0].score:.2f}" if holding else ""
             print(
-                f"{obj.name}: {result.candidates} candidates, {len(holding)} hold{best}; "
+                f"{name}: {result.candidates} candidates, {len(holding)} hold{best}; "
                 f"simulated {result.simulated_trials} trials in {elapsed:.1f} s -> {result.path}"
             )
             if not holding:
                 print(f"  {result.message}")
     return 0
+
+
+def _build(args: argparse.Namespace, read_objects: ReadObjects | None) -> int:
+    if read_objects is None:
+        raise InputError(
+            "grasping.cli cannot read a task file by itself; run `tamp grasps build TASK.yaml` "
+            "(tasks.grasps_cli, the task layer), or call grasping.cli.build_objects with the "
+            "objects"
+        )
+    return build_objects(
+        read_objects(args.task),
+        db=args.db,
+        robot=args.robot,
+        end_effector=args.end_effector,
+        seed=args.seed,
+        trials=args.trials,
+        force=args.force,
+        workers=args.workers,
+        progress=False if args.no_progress else None,
+        only=args.object,
+        source=args.task,
+    )
 
 
 def _show(args: argparse.Namespace) -> int:
@@ -166,14 +218,19 @@ def _list(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str]) -> int:
-    """Entry point of ``tamp grasps``; returns the exit code."""
+def main(argv: list[str], read_objects: ReadObjects | None = None) -> int:
+    """Entry point of ``tamp grasps``; returns the exit code.
+
+    ``build`` needs ``read_objects(path)``, the reader of the task file (its movable objects as
+    ``(name, GraspObject)`` pairs); without one it raises InputError. ``show`` and ``list`` need
+    none.
+    """
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # --help or a usage error: argparse has printed why
         return int(exit_.code or 0)
     if args.command == "build":
-        return _build(args)
+        return _build(args, read_objects)
     if args.command == "show":
         return _show(args)
     return _list(args)

@@ -6,7 +6,7 @@ solution (or the one ``--solution K`` names):
 - **continuity**: each segment starts at the joint vector where the previous one ended
   (1e-6 rad or m), and a segment's states agree with its trajectory's ends;
 - **limits**: positions within the joint limits; velocities and accelerations within the
-  robot's limits (0.1 % slack for the timing's round-off);
+  robot's limits (:data:`LIMIT_SLACK`, 0.5 %, for the timing's round-off);
 - **collisions**: every trajectory sampled so densely that no robot point moves more than
   ``resolution`` m (default 5 mm) between samples (twice the chord's bound, for the bend of
   the interpolant), each sample checked by coal's exact distance alone
@@ -28,7 +28,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CheckReport", "check_solution_file", "main"]
+__all__ = ["LIMIT_SLACK", "CheckReport", "check_solution_file", "main"]
+
+#: Relative slack on the velocity and acceleration limits: toppra's discretisation overshoots
+#: the acceleration limit by up to about 0.13 % between its grid points (measured on the task
+#: specs' lowering motions).
+LIMIT_SLACK = 5e-3
 
 
 @dataclass
@@ -118,12 +123,13 @@ def check_solution_file(
                     j = int(np.argmax(np.maximum(lo - P, P - hi).max(axis=0)))
                     report.violations.append(f"{where}: {traj.joint_names[j]} leaves its limits")
                 if traj.velocities is not None:
-                    over = np.abs(traj.velocities) > robot.max_velocity[idx] * (1 + 1e-3)
+                    over = np.abs(traj.velocities) > robot.max_velocity[idx] * (1 + LIMIT_SLACK)
                     if over.any():
                         j = int(np.argmax(over.any(axis=0)))
                         report.violations.append(f"{where}: {traj.joint_names[j]} is too fast")
                 if traj.accelerations is not None:
-                    over = np.abs(traj.accelerations) > robot.max_acceleration[idx] * (1 + 1e-3)
+                    limit = robot.max_acceleration[idx] * (1 + LIMIT_SLACK)
+                    over = np.abs(traj.accelerations) > limit
                     if over.any():
                         j = int(np.argmax(over.any(axis=0)))
                         report.violations.append(

@@ -43,7 +43,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "spec": ("tasks.spec_cli", "the task spec's JSON Schema, reference and checks"),
     "warmup": ("tasks.warmup_cli", "compile the planning kernels once (setup)"),
     "symbolic": ("symbolic.cli", "plan with the symbolic planner alone (PDDL or YAML domains)"),
-    "grasps": ("grasping.cli", "build or inspect the grasp database"),
+    "grasps": ("tasks.grasps_cli", "build or inspect the grasp database"),
     "robot": ("tamp.core.cli", "robot-model tools (self-collision pairs to skip, ...)"),
     "view": ("web_viewer.cli", "show a solution file in the web viewer (127.0.0.1)"),
     "demo": ("tasks.demo", "plan the pick-pour-place task and serve it (what `make demo` runs)"),

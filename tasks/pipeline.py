@@ -149,7 +149,11 @@ class PipelineResult:
         if self.result:
             return ""
         text = str(self.result.explanation) if self.result.explanation is not None else ""
-        return text or f"no solution ({self.result.reason.value})"
+        text = text or f"no solution ({self.result.reason.value})"
+        for a in self.actions:  # name the action whose stages failed first
+            if f"'{a.stage.path}/" in text or f"'{a.stage.path}'" in text:
+                return f"action {a.index} {a.label} failed: {text}"
+        return text
 
     def pipeline_record(self) -> dict[str, Any]:
         """The ``pipeline`` section of the solution file: the spec, the symbolic plan with the

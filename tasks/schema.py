@@ -283,7 +283,7 @@ class Vector(Node):
 
     def type_text(self) -> str:
         n = " or ".join(str(s) for s in self._sizes())
-        bound = f", {self.item.type_text()[6:]}" if self.item.minimum is not None else ""
+        bound = f", {self.item.type_text()[6:].strip()}" if self.item.minimum is not None else ""
         return f"[{n} numbers{bound}]"
 
 
@@ -546,7 +546,7 @@ def _default_text(f: Field) -> str:
     return f"`{f.default}`"
 
 
-def _tables(node: Node, path: str, out: list[str], seen: set[int]) -> None:
+def _tables(node: Node, path: str, out: list[str], seen: set[int], suffix: str = "") -> None:
     """Append one reference table per mapping below ``node``, depth first."""
     if isinstance(node, ListOf):
         _tables(node.item, f"{path}[]", out, seen)
@@ -560,13 +560,13 @@ def _tables(node: Node, path: str, out: list[str], seen: set[int]) -> None:
         return
     if isinstance(node, Tagged):
         for kind, variant in node.variants.items():
-            _tables(variant, f"{path} (`{node.tag}: {kind}`)", out, seen)
+            _tables(variant, path, out, seen, f" (`{node.tag}: {kind}`)")
         return
     if not isinstance(node, Fields) or id(node) in seen:
         return
     seen.add(id(node))
-    title = path or "top level"
-    out.append(f"### `{title}`\n")
+    title = f"`{path}`" if path else "top level"
+    out.append(f"### {title}{suffix}\n")
     if node.description:
         out.append(node.description + "\n")
     out.append("| key | type | unit | default | meaning |")

@@ -92,6 +92,12 @@ def parse_literal(text: str) -> Literal:
         inner = parse_literal(neg.group(1))
         return Literal(inner.predicate, inner.args, False)
     m = _LITERAL.match(text)
+    if not m and text.count("(") != text.count(")"):
+        raise InputError(
+            f"cannot read the literal {text!r}: its parentheses do not match. In a YAML flow "
+            "list [a, b] a comma splits items: write the goal as a block list (- on(a, b)) or "
+            "quote each literal ('on(a, b)')"
+        )
     if not m:
         raise InputError(
             f"cannot read the literal {text!r}; write predicate(arg, ...) such as "

@@ -4,9 +4,11 @@
 (its visual meshes, posed by forward kinematics), the scene objects (attached ones follow
 their link), markers, and a control panel with the task, the stage tree (solved and failed
 counts, compute time per stage), the solutions and failures (pick one to play; a failure
-shows its comment and ends in the state where it failed) and playback controls (play/pause,
-time slider, speed, loop). What is shown at time t comes from :mod:`web_viewer.playback`;
-this module only turns it into viser calls.
+shows its comment and ends in the state where it failed), playback controls (play/pause,
+time slider, speed, loop) and, for a file planned by the task pipeline (one with a
+``pipeline`` section), the symbolic plan: each action with the counts of its stage subtree,
+the initial facts and the setup times. What is shown at time t comes from
+:mod:`web_viewer.playback`; this module only turns it into viser calls.
 
 Example (``tamp view`` does this)::
 
@@ -24,12 +26,12 @@ import logging
 import math
 import threading
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
-from stages.record import SolutionFile, SolutionRecord
+from stages.record import SolutionFile, SolutionRecord, StageRecord
 from stages.trajectory import Marker
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder, Mesh, Sphere
@@ -109,6 +111,81 @@ def _task_markdown(file: SolutionFile) -> str:
     if t.explanation:
         lines.append(f"*{html.escape(t.explanation)}*")
     return "\n\n".join(lines)
+
+
+def _seconds(s: float) -> str:
+    """A duration ``s`` (in seconds) as text: milliseconds below one second."""
+    return f"{s * 1000.0:.3g} ms" if s < 1.0 else f"{s:.2f} s"
+
+
+def _code(text: object) -> str:
+    """``text`` as a markdown code span (shown literally, so not HTML-escaped)."""
+    return "`" + str(text).replace("`", "'") + "`"
+
+
+def _stage_subtree(file: SolutionFile, path: str) -> list[StageRecord]:
+    """The stage at ``path`` and all stages below it (pre-order); empty if there is none.
+    ``a/b`` is not below ``a/bc``: a path matches whole names only."""
+    return [st for st in file.stages if st.path == path or st.path.startswith(path + "/")]
+
+
+def _plan_markdown(file: SolutionFile, pipeline: Mapping[str, Any]) -> str:
+    """The symbolic plan of ``pipeline``: how it was found, then one numbered line per
+    action with its stage's solved and failed counts and compute time, and the summed
+    counts of the stage's subtree (the stage and every stage below it)."""
+    symbolic = pipeline.get("symbolic") or {}
+    plan = symbolic.get("plan") or []
+    head = f"{len(plan)} action(s)"
+    if symbolic.get("algorithm"):
+        head += f", found by {_code(symbolic['algorithm'])}"
+    if symbolic.get("time_s") is not None:
+        head += f" in {_seconds(float(symbolic['time_s']))}"
+    if pipeline.get("spec_file"):
+        name = str(pipeline["spec_file"]).replace("\\", "/").rsplit("/", 1)[-1]
+        head += f" from {_code(name)}"
+    lines = [head, ""]
+    if not plan:
+        lines.append("*empty plan: the goal holds in the initial state*")
+    for number, step in enumerate(plan, start=1):
+        args = ", ".join(str(a) for a in step.get("args", ()))
+        call = _code(f"{step.get('action', '?')}({args})")
+        index = step.get("index", number)
+        path = str(step.get("stage_path", ""))
+        subtree = _stage_subtree(file, path) if path else []
+        own = next((st for st in subtree if st.path == path), None)
+        if own is None:
+            lines.append(f"{index}. {call}: *no stage in the tree*")
+            continue
+        solved = sum(st.solved for st in subtree)
+        failed = sum(st.failed for st in subtree)
+        lines.append(
+            f"{index}. {call}: ✓ {own.solved} ✗ {own.failed}, {own.compute_time:.2f} s  \n"
+            f"   subtree ({len(subtree)} stages): ✓ {solved} ✗ {failed}"
+        )
+    return "\n".join(lines)
+
+
+def _facts_markdown(pipeline: Mapping[str, Any]) -> str:
+    """The initial facts of ``pipeline``'s symbolic problem, one per line."""
+    facts = (pipeline.get("symbolic") or {}).get("facts") or []
+    if not facts:
+        return "*no facts*"
+    return "```\n" + "\n".join(str(f) for f in facts) + "\n```"
+
+
+def _setup_markdown(pipeline: Mapping[str, Any]) -> str:
+    """The setup times of ``pipeline`` (work done before planning, not in its budget):
+    ``compile_s`` becomes "compile 2.22 s"."""
+    setup = pipeline.get("setup") or {}
+    parts = []
+    for key, value in setup.items():
+        if key.endswith("_s") and isinstance(value, int | float):
+            parts.append(f"{key[:-2].replace('_', ' ')} {_seconds(float(value))}")
+        else:
+            parts.append(f"{key.replace('_', ' ')} {value}")
+    if not parts:
+        return "*no setup times*"
+    return "setup (not in the planning budget): " + html.escape(", ".join(parts))
 
 
 def _solution_markdown(file: SolutionFile, sol: SolutionRecord) -> str:
@@ -460,6 +537,18 @@ class Viewer:
             self._gui_loop = gui.add_checkbox("Loop", initial_value=True)
             self._gui_robot = gui.add_checkbox("Show robot", initial_value=True)
             self._gui_now = gui.add_markdown("")
+        # handles of the symbolic-plan panel; None for a file without a pipeline section
+        self._gui_plan: Any = None
+        self._gui_facts: Any = None
+        self._gui_setup: Any = None
+        pipeline = self.file.pipeline
+        if pipeline is not None:
+            with gui.add_folder("Symbolic plan"):
+                self._gui_plan = gui.add_markdown(_plan_markdown(self.file, pipeline))
+                facts = (pipeline.get("symbolic") or {}).get("facts") or []
+                with gui.add_folder(f"Initial facts ({len(facts)})", expand_by_default=False):
+                    self._gui_facts = gui.add_markdown(_facts_markdown(pipeline))
+                self._gui_setup = gui.add_markdown(_setup_markdown(pipeline))
         with gui.add_folder("Stage tree"):
             gui.add_markdown(_stage_tree_markdown(self.file))
 

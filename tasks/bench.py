@@ -1,0 +1,118 @@
+"""``tamp bench tasks [--tasks a,b] [--repeat N] [--json]``: the task specs planned end to end.
+
+For each task of ``tasks/specs/`` (``pick_place`` and ``pick_pour_place`` by default):
+
+- ``first_solution_s``: ``Task.plan``'s wall-clock time to the first complete solution
+  (the median of ``--repeat`` runs, each with its own seed 0, 1, ...);
+- ``ten_solutions_s``: the time to ten solutions (one run, seed 0) and ``solutions`` found;
+- ``symbolic_plan_s``: the symbolic search;
+- ``stage_time_s``: compute time by action kind (transit and pick, pour, place ...), summed
+  over the stages of each action container, in the ten-solution run;
+- ``dense_check_ok``: the ten-solution file passes ``tamp check`` (dense exact check,
+  continuity, limits).
+
+The kernels are compiled (:func:`tamp.warmup.warm_up`) and the grasp database is filled
+before any clock starts; the output says how long that took. Targets (issue 14, warm, on a
+2-core machine): pick_pour_place ``first_solution_s`` <= 2 and ``ten_solutions_s`` <= 10;
+pick_place ``first_solution_s`` <= 0.5.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["main", "measure_task"]
+
+SPECS_DIR = Path(__file__).resolve().parent / "specs"
+DEFAULT_TASKS = ("pick_place", "pick_pour_place")
+
+
+def _stage_times(run: Any) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for action in run.actions:
+        total = sum(s.compute_time for s in action.stage.children)  # each counts its own
+        out[action.kind] = out.get(action.kind, 0.0) + total
+    return out
+
+
+def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
+    """The figures of task spec ``name`` (see the module docstring)."""
+    from tasks.check import check_solution_file
+    from tasks.pipeline import run_pipeline
+    from tasks.spec import load_task_spec
+
+    spec = load_task_spec(SPECS_DIR / f"{name}.yaml")
+    t0 = time.perf_counter()
+    run_pipeline(spec, solutions=1, seed=0)  # setup: kernels, grasps, first-call imports
+    setup_s = time.perf_counter() - t0
+    firsts = []
+    for seed in range(repeat):
+        run = run_pipeline(spec, solutions=1, seed=seed)
+        firsts.append(run.result.elapsed if run.result else float("inf"))
+    ten = run_pipeline(spec, solutions=10, seed=0)
+    with tempfile.TemporaryDirectory() as folder:
+        path = ten.write(Path(folder) / f"{name}.json")
+        report = check_solution_file(path)
+    return {
+        "first_solution_s": statistics.median(firsts),
+        "first_solution_runs_s": firsts,
+        "ten_solutions_s": ten.result.elapsed,
+        "solutions": len(ten.result.solutions),
+        "best_cost_s": ten.result.costs[0] if ten.result.costs else None,
+        "symbolic_plan_s": ten.symbolic.seconds,
+        "plan": [a.label for a in ten.actions],
+        "stage_time_s": _stage_times(ten),
+        "dense_check_ok": bool(report),
+        "dense_check_states": report.states,
+        "setup_s": setup_s,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="tamp bench tasks", description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", default=",".join(DEFAULT_TASKS), help="comma-separated names")
+    parser.add_argument("--repeat", type=int, default=3, help="runs for first_solution_s")
+    parser.add_argument("--json", action="store_true", help="end with one JSON line of figures")
+    args = parser.parse_args(argv)
+    if args.repeat < 1:
+        parser.error(f"--repeat must be >= 1, got {args.repeat}")
+    logging.getLogger().setLevel(logging.WARNING)
+    names = [n.strip() for n in args.tasks.split(",") if n.strip()]
+    known = sorted(p.stem for p in SPECS_DIR.glob("*.yaml"))
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        print(f"tamp bench tasks: unknown task(s) {', '.join(unknown)}; known: {', '.join(known)}")
+        return 2
+    from tamp.warmup import warm_up
+
+    warm = warm_up()
+    print(
+        f"setup before the clock: kernels compiled or loaded in {warm.seconds:.1f} s; the grasp "
+        "database is filled by each task's first (untimed) run"
+    )
+    figures: dict[str, Any] = {}
+    for name in names:
+        f = measure_task(name, repeat=args.repeat)
+        figures[name] = f
+        stage = ", ".join(f"{k} {v:.2f}" for k, v in f["stage_time_s"].items())
+        print(
+            f"{name}: first solution {f['first_solution_s']:.2f} s (median of {args.repeat}), "
+            f"10 solutions {f['ten_solutions_s']:.2f} s ({f['solutions']} found), symbolic "
+            f"{f['symbolic_plan_s'] * 1000:.1f} ms; stage time by action: {stage}; dense check "
+            f"{'ok' if f['dense_check_ok'] else 'FAILED'}; setup {f['setup_s']:.1f} s"
+        )
+    if args.json:
+        print(json.dumps({"warm_up_s": warm.seconds, "tasks": figures}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

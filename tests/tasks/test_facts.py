@@ -1,0 +1,88 @@
+"""Facts from geometry: the symbolic state is derived from the scene, never written by hand."""
+
+from __future__ import annotations
+
+from tamp.core.kinematics import attach_object
+from tamp.core.state import RobotState
+from tasks.facts import scene_facts, symbolic_problem
+from tasks.pipeline import plan_symbolic
+from tasks.spec import load_task_spec
+
+STACK = """\
+objects:
+  - name: table
+    shape: {type: box, size: [0.6, 1.0, 0.2]}
+    pose: {xyz: [0.5, 0, 0.1]}
+    role: support
+  - {name: a, shape: {type: box, size: [0.04, 0.04, 0.04]}, movable: true, mass: 0.1,
+     pose: {on: table, xy: [0.5, 0.2]}}
+  - {name: b, shape: {type: box, size: [0.04, 0.04, 0.04]}, movable: true, mass: 0.1,
+     pose: {on: a, xy: [0.5, 0.2]}}
+  - {name: c, shape: {type: box, size: [0.04, 0.04, 0.04]}, movable: true, mass: 0.1,
+     pose: {xyz: [0.5, -0.2, 0.35]}}
+regions:
+  - {name: left, support: table, center: [0.5, 0.2], size: [0.2, 0.2]}
+goal:
+  - on(a, b)
+"""
+
+
+def test_on_clear_and_regions_come_from_the_poses():
+    """b stands on a, a on the table and in the region around it; c floats (on nothing)."""
+    state = scene_facts(load_task_spec("stack.yaml", text=STACK))
+
+    assert state.holds("on", "a", "table")
+    assert state.holds("on", "a", "left")
+    assert state.holds("on", "b", "a")
+    assert not state.holds("on", "b", "table")
+    assert state.holds("clear", "b") and not state.holds("clear", "a")
+    assert not any(p == "on" and a[0] == "c" for p, a in state.facts)
+    assert state.holds("hand-empty")
+    assert state.holds("part-of", "left", "table")
+    assert state.holds("stackable", "a")
+
+
+def test_holding_comes_from_the_attached_objects(helpers):
+    """With the bottle attached to the hand: (holding bottle), no (hand-empty), no (on ...)."""
+    spec = load_task_spec(helpers.SPECS / "pick_place.yaml")
+    robot = spec.robot
+    start = RobotState(spec.scene(), spec.start_q(), robot.joint_names)
+    held = attach_object(robot, start, "bottle", "panda_hand")
+    state = scene_facts(spec, held)
+
+    assert state.holds("holding", "bottle")
+    assert not state.holds("hand-empty")
+    assert not state.holds("on", "bottle", "table")
+
+
+def test_filled_and_fixed_containers(helpers):
+    """The bottle holds liquid; the glass is a fixed container: blocked (never picked)."""
+    state = scene_facts(load_task_spec(helpers.SPECS / "pick_pour_place.yaml"))
+
+    assert state.holds("filled", "bottle") and not state.holds("filled", "glass")
+    assert state.holds("blocked", "glass")
+    assert state.holds("on", "glass", "table")
+
+
+def test_the_goal_decides_the_actions(helpers):
+    """The pick-pour-place scene with only on(bottle, right_region) plans no pour; with the
+    pour in the goal the plan is pick, pour, place; stacking a on b first moves b off a."""
+    spec = load_task_spec(helpers.SPECS / "pick_pour_place.yaml")
+    only_place = load_task_spec(
+        spec.path,
+        text=spec.path.read_text().replace("  - poured(bottle, glass)\n", ""),
+    )
+    full = [str(s) for s in plan_symbolic(spec).plan.steps]
+    place = [str(s) for s in plan_symbolic(only_place).plan.steps]
+    stack = [str(s) for s in plan_symbolic(load_task_spec("stack.yaml", text=STACK)).plan]
+
+    assert ["(pick bottle table)", "(pour bottle glass)", "(place bottle right_region)"] == full
+    assert ["(pick bottle table)", "(place bottle right_region)"] == place
+    assert "(unstack b a)" == stack[0] and "(stack a b)" == stack[-1]
+
+
+def test_the_problem_text_is_independent_of_hashing(helpers):
+    """Objects and facts are sorted: the same spec gives the same PDDL text."""
+    spec = load_task_spec(helpers.SPECS / "pick_pour_place.yaml")
+
+    assert symbolic_problem(spec, scene_facts(spec)) == symbolic_problem(spec, scene_facts(spec))

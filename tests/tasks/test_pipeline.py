@@ -1,0 +1,136 @@
+"""Both shipped tasks planned end to end (seed 0), checked independently: the dense exact
+check of every segment, continuity, the bottle in its region, the pour above the glass."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from stages.record import read_solution_file
+from tamp.core.kinematics import frame_pose
+from tasks.check import check_solution_file
+from tasks.pipeline import run_pipeline
+from tasks.spec import load_task_spec
+
+
+def test_both_tasks_find_solutions_in_action_order(planned):
+    """Two solutions each, cheapest first; the action containers follow the symbolic plan."""
+    pick, pour, place = "pick(bottle, table)", "pour(bottle, glass)", "place(bottle, right_region)"
+    for name, plan in (("pick_place", [pick, place]), ("pick_pour_place", [pick, pour, place])):
+        run, _ = planned[name]
+
+        assert 2 == len(run.result.solutions), run.explanation()
+        assert sorted(run.result.costs) == list(run.result.costs)
+        assert plan == [a.label for a in run.actions]
+
+
+def test_every_segment_passes_the_dense_exact_check(planned):
+    """tamp check: continuity, limits, and coal's exact check every 5 mm of robot motion."""
+    for name in ("pick_place", "pick_pour_place"):
+        report = check_solution_file(planned[name][1])
+
+        assert report, report.violations
+        assert 2 == report.solutions
+        assert report.states > 1000
+
+
+def test_the_bottle_ends_upright_in_its_region(planned):
+    """In the final scene of every solution the bottle stands upright inside right_region,
+    1 mm above the table (the place clearance)."""
+    for name in ("pick_place", "pick_pour_place"):
+        run, _ = planned[name]
+        region = run.spec.region("right_region")
+        for solution in run.result.solutions:
+            bottle = solution.end.state.scene.object("bottle")
+            X = bottle.X_WO
+
+            assert region.contains(X[:3, 3])
+            assert abs(X[2, 3] - (0.3 + 0.001)) < 1e-4  # IK tolerance
+            assert X[2, 2] > 1 - 1e-6  # upright within the IK tolerance
+            assert not solution.end.state.scene.attached
+
+
+def test_the_pour_happens_above_the_glass(planned):
+    """During the pour the bottle's mouth stays over the glass's opening and above its rim,
+    and the bottle tilts past horizontal (100 deg) before it comes back upright."""
+    run, _ = planned["pick_pour_place"]
+    robot = run.spec.robot
+    glass = run.spec.object("glass")
+    p_glass = glass.X_WO[:3, 3]
+    rim = p_glass[2] + glass.shape.length / 2
+    for solution in run.result.solutions:
+        pours = [s for s in solution.sub_trajectories() if s.creator.name == "pour"]
+        assert 1 == len(pours)
+        sub = pours[0]
+        held = sub.start.state.scene.attachment("bottle")
+        q = np.asarray(sub.start.state.q, dtype=float).copy()
+        idx = [robot.joint_index(j) for j in sub.trajectory.joint_names]
+        tilts = []
+        for positions in sub.trajectory.positions:
+            q[idx] = positions
+            X_WB = frame_pose(robot, q, held.link) @ held.X_LO
+            mouth = X_WB[:3, 3] + X_WB[:3, 2] * 0.1  # the top of the 0.2 m bottle
+
+            assert math.hypot(*(mouth[:2] - p_glass[:2])) < glass.shape.radius
+            assert mouth[2] > rim
+            tilts.append(math.degrees(math.acos(np.clip(X_WB[2, 2], -1.0, 1.0))))
+        assert 99.0 < max(tilts) < 101.0
+        assert tilts[0] < 0.01 and abs(tilts[-1] - tilts[0]) < 1e-6  # upright, and back
+
+
+def test_the_solution_file_records_the_plan_and_the_spec(planned):
+    """The pipeline section: the symbolic plan with each action's stage, the spec, setup."""
+    _, path = planned["pick_pour_place"]
+    doc = read_solution_file(path)
+    pipeline = doc.pipeline
+    stages = {s.id: s.path for s in doc.stages}
+
+    assert ["pick", "pour", "place"] == [a["action"] for a in pipeline["symbolic"]["plan"]]
+    for action in pipeline["symbolic"]["plan"]:
+        assert action["stage_path"] == stages[action["stage"]]
+    assert "pick_pour_place" == pipeline["spec"]["name"]
+    assert "(filled bottle)" in pipeline["symbolic"]["facts"]
+    assert {"compile_s", "grasps_s"} <= set(pipeline["setup"])
+    assert json.loads(path.read_text())["format"] == "tamp-solution/1"
+
+
+def test_the_same_spec_and_seed_give_the_same_solutions(planned):
+    """A second run of pick_place with seed 0 finds the same costs and the same first path."""
+    run, _ = planned["pick_place"]
+    again = run_pipeline(run.spec, solutions=2, timeout=300.0, seed=0)
+
+    assert run.result.costs == again.result.costs
+    first = [
+        s.trajectory.positions
+        for s in run.result.solutions[0].sub_trajectories()
+        if s.trajectory is not None
+    ]
+    second = [
+        s.trajectory.positions
+        for s in again.result.solutions[0].sub_trajectories()
+        if s.trajectory is not None
+    ]
+    assert len(first) == len(second)
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_an_object_out_of_reach_fails_with_the_action_stage_and_reason(tmp_path, helpers, grasp_db):
+    """A bottle 1.4 m away (on a long table): no solution; the explanation names the pick
+    action, the grasp IK stage and that the pose is out of reach."""
+    objects = helpers.read(helpers.SPECS / "pick_place.yaml")["objects"]
+    objects[0]["shape"]["size"] = [1.4, 1.0, 0.2]
+    objects[0]["pose"]["xyz"] = [1.0, 0.0, 0.1]
+    objects[1]["pose"]["xy"] = [1.4, -0.2]
+    spec = load_task_spec(
+        helpers.spec_copy(tmp_path, "pick_place", grasp_db=grasp_db, objects=objects)
+    )
+    run = run_pipeline(spec, solutions=1, timeout=300.0, seed=0)
+    explanation = run.explanation()
+
+    assert not run.result
+    assert explanation.startswith("action 1 pick(bottle, table) failed: stage ")
+    assert "grasp pose IK" in explanation
+    assert "out of reach" in explanation
