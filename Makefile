@@ -6,9 +6,14 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint format typecheck bench setup clean
+.PHONY: demo test lint format typecheck bench setup warmup clean
 
 setup: $(STAMP)
+
+# Compile (or load from numba's on-disk cache) the planning kernels once, before anything that
+# has a planning budget runs; it prints how long that took.
+warmup: $(STAMP)
+	$(BIN)/tamp warmup
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -16,10 +21,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	@touch $(STAMP)
 
-demo: $(STAMP)
+demo: $(STAMP) warmup
 	$(BIN)/tamp demo
 
-test: $(STAMP) lint
+test: $(STAMP) lint warmup
 	$(BIN)/python -m pytest -q
 
 lint: $(STAMP)

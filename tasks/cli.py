@@ -5,10 +5,15 @@ Subcommands and where they live:
 - ``tamp bench NAME [ARGS]``   -- a benchmark; ``NAME`` maps to a module with ``main(argv) -> int``
   (see :data:`BENCHMARKS`). With ``--json`` the last line printed is one JSON object of figures.
 - ``tamp symbolic ...``        -- the symbolic planner alone (``symbolic.cli``).
-- ``tamp grasps ...``          -- build or inspect the grasp database (``grasping.cli``).
+- ``tamp grasps ...``          -- build or inspect the grasp database (``grasping.cli``, with the
+  task spec read by ``tasks.grasps_cli``).
 - ``tamp robot ...``           -- robot-model tools, such as regenerating the self-collision pairs
   to skip (``tamp.core.cli``).
 - ``tamp view FILE``           -- the web viewer for a solution file (``web_viewer.cli``).
+- ``tamp plan TASK.yaml``      -- a task spec planned end to end (``tasks.plan_cli``).
+- ``tamp check FILE``          -- an independent dense check of a solution file (``tasks.check``).
+- ``tamp spec ...``            -- the task spec's schema, reference and checks (``tasks.spec_cli``).
+- ``tamp warmup``              -- compile the planning kernels once (``tasks.warmup_cli``).
 - ``tamp demo``                -- the main job that ``make demo`` runs (``tasks.demo``).
 
 Each package owns its own command-line module; this file only routes, so that packages on lower
