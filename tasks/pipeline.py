@@ -117,7 +117,7 @@ class PipelineResult:
     planning result, the start state and the setup times (s)."""
 
     spec: TaskSpec
-    symbolic: SymbolicResult
+    symbolic: SymbolicResult | None
     task: Task
     actions: tuple[ActionRecord, ...]
     result: Any
@@ -144,6 +144,22 @@ class PipelineResult:
             s = getattr(s, "parent", None)
         return None
 
+    def goal_holds(self) -> list[bool]:
+        """Per solution, whether the spec's goal literals hold in its final scene (facts
+        derived from geometry, as at the start)."""
+        out = []
+        for solution in self.result.solutions:
+            state = scene_facts(self.spec, solution.end.state.scene)
+            # (poured is an event, not a state the scene shows: only the stage tree knows it)
+            out.append(
+                all(
+                    state.holds(g.predicate, *g.args) == g.positive
+                    for g in self.spec.goal
+                    if g.predicate != "poured"
+                )
+            )
+        return out
+
     def explanation(self) -> str:
         """Why planning found nothing, naming the action, the stage and the reason."""
         if self.result:
@@ -162,7 +178,9 @@ class PipelineResult:
         return {
             "spec_file": str(self.spec.path),
             "spec": _plain(self.spec.data),
-            "symbolic": {
+            "symbolic": None
+            if self.symbolic is None
+            else {
                 "problem": self.symbolic.problem_text,
                 "algorithm": self.symbolic.algorithm,
                 "time_s": self.symbolic.seconds,
@@ -178,6 +196,7 @@ class PipelineResult:
                     for a in self.actions
                 ],
             },
+            "goal_holds": self.goal_holds(),
             "setup": dict(self.setup),
         }
 
@@ -272,30 +291,55 @@ def _serial(name: str, *children: Any) -> SerialContainer:
 
 @dataclass
 class _Builder:
-    """Builds the stage tree of a symbolic plan, tracking which stage last changed the scene
-    and which pick holds each object."""
+    """Builds stages of the pick, place and pour kinds, tracking which stage last changed the
+    scene, which pick holds each object, and what each object stands on."""
 
     spec: TaskSpec
     grasps: Mapping[str, Sequence[Any]]
     last_scene_stage: Any = None
     holding_stage: dict[str, Any] = field(default_factory=dict)
+    stands_on: dict[str, str] = field(default_factory=dict)
+    by_name: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def actions(self) -> Mapping[str, Any]:
-        return self.spec.planning["actions"]
+    def options(self, kind: str, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """``planning.actions.<kind>`` with a stage's own values (not None) on top."""
+        out = dict(self.spec.planning["actions"][kind])
+        for key, value in (overrides or {}).items():
+            if key in out and value is not None:
+                out[key] = value
+        return out
 
     def support_of(self, surface: str) -> str:
         region = self.spec.region(surface)
         return region.support if region is not None else surface
 
-    def pick(self, k: int, obj: str, below: str) -> SerialContainer:
-        o = self.actions["pick"]
-        transit = Connect("transit", _sampling(self.actions["transit"]))
+    def monitored(self, name: str | None, default: Any, what: str) -> Any:
+        if name is None:
+            if default is None:
+                raise InputError(f"{what}: no earlier stage gives the scene to work in")
+            return default
+        return self.by_name[name]
+
+    def connect(self, name: str, kind: str, overrides: Mapping[str, Any] | None = None) -> Connect:
+        return Connect(name, _sampling(self.options(kind, overrides)))
+
+    def pick_stage(
+        self,
+        name: str,
+        obj: str,
+        below: str | None = None,
+        *,
+        monitored: str | None = None,
+        overrides: Mapping[str, Any] | None = None,
+    ) -> Pick:
+        o = self.options("pick", overrides)
+        if below is None:
+            below = self.stands_on.get(obj)
         pick = Pick(
-            "pick",
+            name,
             object=obj,
-            monitored=self.last_scene_stage,
-            support=self.support_of(below),
+            monitored=self.monitored(monitored, self.last_scene_stage, f"pick {obj!r}"),
+            support=None if below is None else self.support_of(below),
             grasp_options={"grasps": tuple(self.grasps[obj]), "k": o["grasps"]},
             approach_min_distance=o["approach"][0],
             approach_max_distance=o["approach"][1],
@@ -307,15 +351,22 @@ class _Builder:
         )
         self.last_scene_stage = pick
         self.holding_stage[obj] = pick
-        return _serial(f"{k} pick {obj}", transit, pick)
+        return pick
 
-    def place(self, k: int, obj: str, where: str, *, stack: bool) -> SerialContainer:
-        o = self.actions["place"]
-        held_by = self.holding_stage.get(obj)
-        if held_by is None:
-            raise InputError(f"action {k}: {obj!r} is placed but no earlier pick holds it")
-        region = None if stack else self.spec.region(where)
-        support = where if stack else self.support_of(where)
+    def place_stage(
+        self,
+        name: str,
+        obj: str,
+        where: str,
+        *,
+        monitored: str | None = None,
+        overrides: Mapping[str, Any] | None = None,
+    ) -> Place:
+        o = self.options("place", overrides)
+        held_by = self.monitored(monitored, self.holding_stage.get(obj), f"place {obj!r}")
+        region = self.spec.region(where)
+        stack = region is None and self.spec.object(where).role != "support"
+        support = self.support_of(where)
         options: dict[str, Any] = {
             "object": obj,
             "support": support,
@@ -332,10 +383,10 @@ class _Builder:
         elif not stack:
             options["region"] = _footprint(self.spec.object(support), EDGE_MARGIN)
             options["samples"] = o["samples"]
+        # (stacking: no region, the place goes over the centre of the object below as it is)
         generator = GeneratePlacePose("generate place pose", held_by, **options)
-        transfer = Connect("transfer", _sampling(self.actions["transfer"]))
         place = Place(
-            "place",
+            name,
             object=obj,
             monitored=held_by,
             support=support,
@@ -349,15 +400,20 @@ class _Builder:
             gripper_solver=JointInterpolationPlanner(dt=DT),
         )
         self.last_scene_stage = place
-        del self.holding_stage[obj]
-        verb = "stack" if stack else "place"
-        return _serial(f"{k} {verb} {obj} on {where}", transfer, place)
+        self.holding_stage.pop(obj, None)
+        self.stands_on[obj] = support
+        return place
 
-    def pour(self, k: int, held: str, target: str) -> SerialContainer:
-        o = self.actions["pour"]
-        held_by = self.holding_stage.get(held)
-        if held_by is None:
-            raise InputError(f"action {k}: {held!r} is poured but no earlier pick holds it")
+    def pour_stages(
+        self,
+        held: str,
+        target: str,
+        *,
+        monitored: str | None = None,
+        overrides: Mapping[str, Any] | None = None,
+    ) -> tuple[ComputeIK, Pour]:
+        o = self.options("pour", overrides)
+        held_by = self.monitored(monitored, self.holding_stage.get(held), f"pour {held!r}")
         shape = self.spec.object(held).shape
         height = 2.0 * lowest_offset(shape, np.eye(3))  # the upright container's height
         pose_generator = GeneratePlacePose(
@@ -375,7 +431,6 @@ class _Builder:
             max_ik_solutions=o["ik_solutions"],
             forwarded_properties=("grasp", "object"),
         )
-        transfer = Connect("transfer to pour", _sampling(self.actions["transfer"]))
         pour = Pour(
             "pour",
             object=held,
@@ -385,30 +440,112 @@ class _Builder:
             height=o["clearance"] + height,  # the pivot: the held container's mouth
             solver=CartesianPlanner(dt=DT),
         )
-        return _serial(f"{k} pour {held} into {target}", transfer, pour_ik, pour)
+        return pour_ik, pour
+
+    # -- the actions of a symbolic plan
+    def pick(self, k: int, obj: str, below: str) -> SerialContainer:
+        transit = self.connect("transit", "transit")
+        return _serial(f"{k} pick {obj}", transit, self.pick_stage("pick", obj, below))
+
+    def place(self, k: int, obj: str, where: str, *, stack: bool) -> SerialContainer:
+        if obj not in self.holding_stage:
+            raise InputError(f"action {k}: {obj!r} is placed but no earlier pick holds it")
+        transfer = self.connect("transfer", "transfer")
+        verb = "stack" if stack else "place"
+        place = self.place_stage("place", obj, where)
+        return _serial(f"{k} {verb} {obj} on {where}", transfer, place)
+
+    def pour(self, k: int, held: str, target: str) -> SerialContainer:
+        if held not in self.holding_stage:
+            raise InputError(f"action {k}: {held!r} is poured but no earlier pick holds it")
+        transfer = self.connect("transfer to pour", "transfer")
+        return _serial(f"{k} pour {held} into {target}", transfer, *self.pour_stages(held, target))
+
+    # -- an explicit stage tree
+    def tree(self, node: Mapping[str, Any], start: Any) -> Any:
+        """The stage of one node of the spec's ``stages`` (depth first, in time order)."""
+        from stages import Alternatives, Fallbacks
+
+        kind, name = node["type"], node["name"]
+        if kind in ("serial", "alternatives", "fallbacks"):
+            cls = {"serial": SerialContainer, "alternatives": Alternatives, "fallbacks": Fallbacks}
+            container = cls[kind](name)
+            for child in node["children"]:
+                container.add(self.tree(child, start))
+            stage = container
+        elif kind == "current_state":
+            stage = CurrentState(name, start)
+            self.last_scene_stage = stage
+        elif kind == "connect":
+            stage = self.connect(name, "transit", node)
+        elif kind == "move_to":
+            from stages.builtin import MoveTo
+
+            stage = MoveTo(name, node["goal"], _sampling(self.options("transit", node)))
+        elif kind == "pick":
+            stage = self.pick_stage(
+                name, node["object"], node["support"], monitored=node["monitored"], overrides=node
+            )
+        elif kind == "place":
+            stage = self.place_stage(
+                name, node["object"], node["on"], monitored=node["monitored"], overrides=node
+            )
+        else:  # pour
+            stage = _serial(
+                name,
+                *self.pour_stages(
+                    node["object"], node["into"], monitored=node["monitored"], overrides=node
+                ),
+            )
+        self.by_name[name] = stage
+        return stage
+
+
+def _picked_in_tree(node: Mapping[str, Any] | None) -> list[str]:
+    if node is None:
+        return []
+    out = [node["object"]] if node["type"] == "pick" else []
+    for child in node.get("children") or ():
+        out.extend(_picked_in_tree(child))
+    return out
+
+
+def _stands_on(spec: TaskSpec, state: SymbolicState) -> dict[str, str]:
+    """What each object stands on at the start (a support or an object, not a region)."""
+    regions = {r.name for r in spec.regions}
+    return {a[0]: a[1] for p, a in state.facts if p == "on" and a[1] not in regions}
 
 
 def build_task(
-    spec: TaskSpec, plan: Plan, grasps: Mapping[str, Sequence[Any]]
+    spec: TaskSpec, plan: Plan | None, grasps: Mapping[str, Sequence[Any]]
 ) -> tuple[Task, tuple[ActionRecord, ...], Any]:
-    """The stage tree of ``plan`` for ``spec`` (see the module docstring), the action record
-    of each step, and the start state. ``grasps`` maps each movable object to its grasps."""
+    """The stage tree for ``spec``: of ``plan`` (see the module docstring), or the spec's own
+    explicit ``stages`` when ``plan`` is None; the action record of each step and the start
+    state. ``grasps`` maps each movable object to its grasps."""
     robot = spec.robot
     start = spec.start_state()
     task = Task(spec.name)
     set_robot(task, robot)
+    builder = _Builder(spec, grasps)
+    builder.stands_on = _stands_on(spec, scene_facts(spec))
+    if plan is None:
+        if spec.stages is None:
+            raise InputError(f"{spec.path.name}: no symbolic plan and no stage tree to build")
+        root = spec.stages
+        children = root["children"] if root["type"] == "serial" else [root]
+        for child in children:
+            task.add(builder.tree(child, start))
+        return task, (), start
     current = CurrentState("start", start)
     task.add(current)
-    builder = _Builder(spec, grasps, last_scene_stage=current)
+    builder.last_scene_stage = current
     records = []
     for k, step in enumerate(plan.steps, start=1):
         args = step.args
-        if step.name == "pick" or step.name == "unstack":
+        if step.name in ("pick", "unstack"):
             stage = builder.pick(k, args[0], args[1])
-        elif step.name == "place":
-            stage = builder.place(k, args[0], args[1], stack=False)
-        elif step.name == "stack":
-            stage = builder.place(k, args[0], args[1], stack=True)
+        elif step.name in ("place", "stack"):
+            stage = builder.place(k, args[0], args[1], stack=step.name == "stack")
         elif step.name == "pour":
             stage = builder.pour(k, args[0], args[1])
         else:
@@ -479,7 +616,7 @@ def _extent(shape: Any, d_O: np.ndarray) -> float:
 
 
 def object_grasps(
-    spec: TaskSpec, *, seed: int = 0, workers: int | None = None
+    spec: TaskSpec, *, seed: int = 0, workers: int | None = None, only: set[str] | None = None
 ) -> dict[str, list[Any]]:
     """The grasps of every movable object that the plan may pick: the annotated ones and the
     database's (simulated only where the database lacks them), as the spec's ``grasps.use``
@@ -493,7 +630,7 @@ def object_grasps(
         database = str((spec.path.parent / database).resolve())
     out: dict[str, list[Any]] = {}
     for obj in spec.objects:
-        if not obj.movable:
+        if not obj.movable or (only is not None and obj.name not in only):
             continue
         annotated = annotated_grasps(spec, obj.name, robot)
         g = spec.grasps.get(obj.name)
@@ -544,7 +681,7 @@ def run_pipeline(
     setup: dict[str, float] = {}
 
     t0 = time.perf_counter()
-    symbolic = plan_symbolic(spec)
+    symbolic = plan_symbolic(spec) if spec.stages is None else None
     setup["symbolic_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -553,13 +690,15 @@ def run_pipeline(
     setup["warm_up_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    picked = {s.args[0] for s in symbolic.plan.steps if s.name in ("pick", "unstack")}
-    grasps = {
-        k: v for k, v in object_grasps(spec, seed=seed, workers=workers).items() if k in picked
-    }
+    if symbolic is not None:
+        picked = {s.args[0] for s in symbolic.plan.steps if s.name in ("pick", "unstack")}
+    else:
+        picked = set(_picked_in_tree(spec.stages))
+    all_grasps = object_grasps(spec, seed=seed, workers=workers, only=picked)
+    grasps = {k: v for k, v in all_grasps.items() if k in picked}
     setup["grasps_s"] = time.perf_counter() - t0
 
-    task, actions, start = build_task(spec, symbolic.plan, grasps)
+    task, actions, start = build_task(spec, None if symbolic is None else symbolic.plan, grasps)
     result = task.plan(solutions, timeout=timeout, seed=seed)
     log.info(
         "%s: %d solution(s) in %.2f s (%s)",

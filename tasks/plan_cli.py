@@ -39,12 +39,15 @@ def stage_table(task: Any) -> str:
 
 def format_summary(run: Any) -> str:
     """The symbolic plan, the stage table and the outcome of a pipeline run."""
-    lines = ["symbolic plan:"]
-    for a in run.actions:
-        lines.append(f"  {a.index}. {a.label}")
-    if not run.actions:
-        lines.append("  (empty: the goal holds at the start)")
-    lines.append(f"  ({run.symbolic.algorithm}, {run.symbolic.seconds * 1000:.1f} ms)")
+    if run.symbolic is None:
+        lines = ["explicit stage tree (no symbolic plan)"]
+    else:
+        lines = ["symbolic plan:"]
+        for a in run.actions:
+            lines.append(f"  {a.index}. {a.label}")
+        if not run.actions:
+            lines.append("  (empty: the goal holds at the start)")
+        lines.append(f"  ({run.symbolic.algorithm}, {run.symbolic.seconds * 1000:.1f} ms)")
     lines.append("")
     lines.append(stage_table(run.task))
     lines.append("")
@@ -60,6 +63,11 @@ def format_summary(run: Any) -> str:
             f"{len(result.solutions)} solution(s) in {result.elapsed:.2f} s "
             f"(stopped: {result.reason.value}); best cost {result.costs[0]:.2f} s; costs {costs}"
         )
+        if run.spec.goal:
+            holds = run.goal_holds()
+            lines.append(
+                f"goal holds in the final scene of {sum(holds)} of {len(holds)} solution(s)"
+            )
     else:
         lines.append(f"no solution in {result.elapsed:.2f} s (stopped: {result.reason.value})")
         lines.append(run.explanation())

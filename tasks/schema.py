@@ -26,7 +26,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +39,7 @@ __all__ = [
     "Field",
     "Fields",
     "Integer",
+    "Lazy",
     "ListOf",
     "MapOf",
     "Node",
@@ -514,6 +515,29 @@ class Tagged(Node):
         return f"mapping ({self.name}, by `{self.tag}`)" if self.name else "mapping"
 
 
+@dataclass(frozen=True, eq=False)
+class Lazy(Node):
+    """A node defined later (a recursive schema: a container stage's children are stages).
+    ``name`` is its entry in the JSON Schema's ``$defs``."""
+
+    name: str
+    resolve: Callable[[], Node]
+    description: str = ""
+    unit: str = ""
+
+    def check(self, value: Any, ctx: _Context, key_path: str, line: int) -> Any:
+        return self.resolve().check(value, ctx, key_path, line)
+
+    def yaml_kind(self) -> str:
+        return self.resolve().yaml_kind()
+
+    def json(self) -> dict[str, Any]:
+        return {"$ref": f"#/$defs/{self.name}"}
+
+    def type_text(self) -> str:
+        return f"{self.name} (see above)"
+
+
 def _join(key_path: str, key: str) -> str:
     return f"{key_path}.{key}" if key_path else key
 
@@ -524,14 +548,20 @@ def validate(node: Node, data: Any, path: str | Path) -> Any:
     return node.check(data, _Context(Path(path)), "", getattr(data, "line", 0))
 
 
-def json_schema(node: Node, *, title: str, schema_id: str) -> dict[str, Any]:
-    """The JSON Schema (draft 2020-12) of ``node``, for editors (yaml-language-server)."""
-    return {
+def json_schema(
+    node: Node, *, title: str, schema_id: str, defs: Mapping[str, Node] | None = None
+) -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of ``node``, for editors (yaml-language-server);
+    ``defs`` are the nodes that :class:`Lazy` references name."""
+    out = {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": schema_id,
         "title": title,
         **node.json(),
     }
+    if defs:
+        out["$defs"] = {name: d.json() for name, d in defs.items()}
+    return out
 
 
 def _default_text(f: Field) -> str:

@@ -40,7 +40,7 @@ from tamp.core.transforms import make_pose, rotation_about, rotation_from_rpy
 from tamp.core.yaml_io import LineDict, load_yaml
 from tamp.errors import InputError
 from tasks.schema import json_schema, markdown_reference, nearest, validate
-from tasks.spec_schema import COLORS, GOAL_PREDICATES, NAME, TASK_SCHEMA
+from tasks.spec_schema import COLORS, GOAL_PREDICATES, NAME, STAGE, TASK_SCHEMA
 
 __all__ = [
     "GOAL_PREDICATES",
@@ -204,6 +204,8 @@ class TaskSpec:
     goal: tuple[Literal, ...]
     planning: Mapping[str, Any]
     data: Mapping[str, Any] = field(repr=False)
+    #: the explicit stage tree (validated plain data), or None: the goal's actions are planned
+    stages: Mapping[str, Any] | None = None
 
     def object(self, name: str) -> ObjectSpec:
         for obj in self.objects:
@@ -518,7 +520,15 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
         grasps[name] = GraspSpec(name, d["use"], frames, tuple(f["width"] for f in d["frames"]))
 
     # ---- goal
-    goal_items = data["goal"] if isinstance(data["goal"], list) else [data["goal"]]
+    if data["goal"] is None and data["stages"] is None:
+        raise InputError(
+            "missing key 'goal': give the goal (symbolic literals), or an explicit stage tree "
+            "(stages)",
+            where=f"{path.name}:{data.line or 1} ($)",
+        )
+    goal_items = [] if data["goal"] is None else data["goal"]
+    if isinstance(goal_items, str):
+        goal_items = [goal_items]
     kinds = _kinds(objects, regions)
     goal = []
     for i, text in enumerate(goal_items):
@@ -556,6 +566,8 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
                 )  # fmt: skip
         goal.append(literal)
 
+    if data["stages"] is not None:
+        _check_stage_tree(loc, data["stages"], "stages", kinds, _stage_names(data["stages"]))
     planning = data["planning"]
     from tamp.motion.planning import PLANNERS
 
@@ -583,6 +595,7 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
         goal=tuple(goal),
         planning=planning,
         data=data,
+        stages=data["stages"],
     )
 
 
@@ -591,6 +604,71 @@ _KIND_TEXT = {
     "container": "container",
     "place": "support, region or stackable object",
 }
+
+
+_CONTAINERS = ("serial", "alternatives", "fallbacks")
+
+
+def _stage_names(node: Mapping[str, Any]) -> list[str]:
+    names = [node["name"]]
+    for child in node.get("children") or ():
+        names.extend(_stage_names(child))
+    return names
+
+
+def _check_stage_tree(
+    loc: _Loc, node: Any, key_path: str, kinds: Mapping[str, set[str]], names: list[str]
+) -> None:
+    """Every reference of an explicit stage tree: objects, places, containers, monitored."""
+
+    def need(key: str, kind: str) -> None:
+        value = node[key]
+        if value not in kinds:
+            raise loc.error(
+                f"no object or region {value!r}{nearest(value, list(kinds))}",
+                node, key, f"{key_path}.{key}",
+            )  # fmt: skip
+        if kind not in kinds[value]:
+            raise loc.error(
+                f"{value!r} is not a {_KIND_TEXT[kind]}", node, key, f"{key_path}.{key}"
+            )
+
+    kind = node["type"]
+    if "/" in node["name"] or not node["name"]:
+        raise loc.error(
+            "a stage name must be non-empty, without '/'", node, "name", f"{key_path}.name"
+        )
+    if kind in _CONTAINERS:
+        seen: set[str] = set()
+        for i, child in enumerate(node["children"]):
+            if child["name"] in seen:
+                raise loc.error(
+                    f"two children named {child['name']!r}", child, "name",
+                    f"{key_path}.children[{i}].name",
+                )  # fmt: skip
+            seen.add(child["name"])
+            _check_stage_tree(loc, child, f"{key_path}.children[{i}]", kinds, names)
+        return
+    if kind in ("pick", "place", "pour"):
+        need("object", "container" if kind == "pour" else "movable")
+    if kind == "pick" and node["support"] is not None:
+        need("support", "place")
+    if kind == "place":
+        need("on", "place")
+    if kind == "pour":
+        need("into", "container")
+    monitored = node.get("monitored")
+    if monitored is not None:
+        if monitored not in names:
+            raise loc.error(
+                f"no stage named {monitored!r}{nearest(monitored, names)}",
+                node, "monitored", f"{key_path}.monitored",
+            )  # fmt: skip
+        if names.count(monitored) > 1:
+            raise loc.error(
+                f"several stages are named {monitored!r}; monitored needs a unique name",
+                node, "monitored", f"{key_path}.monitored",
+            )  # fmt: skip
 
 
 def _kinds(
@@ -616,7 +694,10 @@ def _kinds(
 def spec_json_schema() -> dict[str, Any]:
     """The JSON Schema of a task spec (for yaml-language-server and other editors)."""
     return json_schema(
-        TASK_SCHEMA, title="tamp task spec", schema_id="https://tamp.dev/schema/task-spec.json"
+        TASK_SCHEMA,
+        title="tamp task spec",
+        schema_id="https://tamp.dev/schema/task-spec.json",
+        defs={"stage": STAGE},
     )
 
 

@@ -15,6 +15,7 @@ from tasks.schema import (
     Field,
     Fields,
     Integer,
+    Lazy,
     ListOf,
     MapOf,
     Number,
@@ -24,7 +25,7 @@ from tasks.schema import (
     Vector,
 )
 
-__all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "TASK_SCHEMA"]
+__all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "STAGE", "TASK_SCHEMA"]
 
 NAME = r"[a-z][a-z0-9_-]*"
 _POSITIVE = Number(minimum=0.0, exclusive_minimum=True)
@@ -342,6 +343,94 @@ _PLANNING = Fields(
     name="planning",
 )
 
+
+def _overrides(fields: Fields, kind: str) -> dict[str, Field]:
+    """``fields`` with no defaults of their own: a stage's option falls back to
+    ``planning.actions.<kind>``."""
+    return {
+        k: Field(f.node, f"{f.description} (default: planning.actions.{kind}.{k})", unit=f.unit)
+        for k, f in fields.fields.items()
+    }
+
+
+def _stage_name(default: str | None) -> Field:
+    if default is None:
+        return Field(
+            String(), "the stage's name (unique among its siblings, no '/')", required=True
+        )
+    return Field(String(), "the stage's name (unique among its siblings, no '/')", default=default)
+
+
+_CHILDREN = Field(
+    ListOf(Lazy("stage", lambda: STAGE), min_items=1), "the child stages", required=True
+)
+_MONITORED = Field(
+    String(),
+    "the stage whose solutions give the scene to work in (default: the stage that last "
+    "changed the scene, or the pick that holds the object)",
+)
+
+#: A stage of an explicit stage tree (``stages:``), by ``type``.
+STAGE = Tagged(
+    name="stage",
+    variants={
+        "serial": Fields({"name": _stage_name(None), "children": _CHILDREN}, name="serial"),
+        "alternatives": Fields(
+            {"name": _stage_name(None), "children": _CHILDREN}, name="alternatives"
+        ),
+        "fallbacks": Fields({"name": _stage_name(None), "children": _CHILDREN}, name="fallbacks"),
+        "current_state": Fields({"name": _stage_name("start")}, name="current_state"),
+        "connect": Fields(
+            {"name": _stage_name("connect"), **_overrides(_MOTION, "transit")}, name="connect"
+        ),
+        "move_to": Fields(
+            {
+                "name": _stage_name("move to"),
+                "goal": Field(String(), "a named pose of the robot", required=True),
+                **_overrides(_MOTION, "transit"),
+            },
+            name="move_to",
+        ),
+        "pick": Fields(
+            {
+                "name": _stage_name("pick"),
+                "object": Field(String(pattern=NAME), "the movable object", required=True),
+                "support": Field(
+                    String(pattern=NAME), "what it stands on (default: from the scene)"
+                ),
+                "monitored": _MONITORED,
+                **_overrides(_PICK, "pick"),
+            },
+            name="pick stage",
+        ),
+        "place": Fields(
+            {
+                "name": _stage_name("place"),
+                "object": Field(String(pattern=NAME), "the held object", required=True),
+                "on": Field(
+                    String(pattern=NAME),
+                    "a region, a support or a stackable object",
+                    required=True,
+                ),
+                "monitored": _MONITORED,
+                **_overrides(_PLACE, "place"),
+            },
+            name="place stage",
+        ),
+        "pour": Fields(
+            {
+                "name": _stage_name("pour"),
+                "object": Field(String(pattern=NAME), "the held container", required=True),
+                "into": Field(String(pattern=NAME), "the target container", required=True),
+                "monitored": _MONITORED,
+                **_overrides(_POUR, "pour"),
+            },
+            name="pour stage",
+        ),
+    },
+)
+
+
 #: The task spec's schema: the validation, ``docs/task_spec.md`` and the JSON Schema.
 TASK_SCHEMA = Fields(
     {
@@ -380,10 +469,14 @@ TASK_SCHEMA = Fields(
         "goal": Field(
             OneOf((String(), ListOf(String(), min_items=1))),
             "symbolic literals that must hold at the end: `poured(bottle, glass)`, "
-            "`on(bottle, right_region)`, `not on(a, b)`",
-            required=True,
+            "`on(bottle, right_region)`, `not on(a, b)` (required without `stages`)",
         ),
         "planning": Field(_PLANNING, "planning options", default={}),
+        "stages": Field(
+            STAGE,
+            "an explicit stage tree (MTC's way) planned instead of the goal's actions; the goal, "
+            "if given, is then checked on each solution's final scene",
+        ),
     },
     name="task",
 )

@@ -134,3 +134,16 @@ def test_an_object_out_of_reach_fails_with_the_action_stage_and_reason(tmp_path,
     assert explanation.startswith("action 1 pick(bottle, table) failed: stage ")
     assert "grasp pose IK" in explanation
     assert "out of reach" in explanation
+
+
+def test_an_explicit_stage_tree_plans_and_passes_the_check(tmp_path, helpers, grasp_db):
+    """pick_place_stages.yaml (the stage tree written by hand) finds its 2 solutions, each
+    passes the dense check and leaves the bottle where its goal says."""
+    spec = load_task_spec(helpers.spec_copy(tmp_path, "pick_place_stages", grasp_db=grasp_db))
+    run = run_pipeline(spec, timeout=300.0)
+    report = check_solution_file(run.write(tmp_path / "tree.json"))
+
+    assert 2 == len(run.result.solutions), run.explanation()
+    assert run.symbolic is None and () == run.actions
+    assert [True, True] == run.goal_holds()
+    assert report, report.violations

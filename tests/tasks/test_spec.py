@@ -139,3 +139,39 @@ def test_the_schema_file_and_the_docs_are_generated_from_the_schema(helpers):
 
     assert spec_json_schema() == schema
     assert spec_reference() in docs
+
+
+TREE = """\
+stages:
+  type: serial
+  name: t
+  children:
+    - {type: current_state, name: start}
+    - {type: connect, name: go}
+    - {type: pick, name: pick, object: bottle}
+    - {type: connect, name: carry}
+    - {type: place, name: place, object: bottle, "on": right, monitored: pick}
+"""
+
+
+def test_an_explicit_stage_tree_needs_no_goal():
+    """With stages the goal may be left out; the tree is kept as validated data."""
+    spec = load_task_spec("task.yaml", text=GOOD.replace("goal:\n  - on(bottle, right)\n", TREE))
+
+    assert () == spec.goal
+    assert ["start", "go", "pick", "carry", "place"] == [c["name"] for c in spec.stages["children"]]
+
+
+def test_stage_tree_references_are_checked():
+    """An unknown stage type, a place on an unknown region, a monitored stage that does not
+    exist: each one error with its line and key."""
+    base = GOOD.replace("goal:\n  - on(bottle, right)\n", TREE)
+    kind = _error(base.replace("type: connect, name: go", "type: conect, name: go"))
+    where = _error(base.replace('"on": right', '"on": rihgt'))
+    monitored = _error(base.replace("monitored: pick", "monitored: pik"))
+    neither = _error(GOOD.replace("goal:\n  - on(bottle, right)\n", ""))
+
+    assert "(stages.children[1].type): expected one of" in kind and "'connect'?" in kind
+    assert "(stages.children[4].on): no object or region 'rihgt'; did you mean 'right'?" in where
+    assert "(stages.children[4].monitored): no stage named 'pik'" in monitored
+    assert "missing key 'goal'" in neither
