@@ -171,7 +171,12 @@ class OmplSpace:
                 # (an edge proven continuously is recorded: certification skips it)
                 return motion_free_full(fill(q_a, s1), fill(q_b, s2), continuous)
 
-        self._motion_validator = _Motion(self.si)
+        # The validator is built on a space information of its own, not on self.si: a Python
+        # validator keeps the one it is built on alive, and self.si owns the validator, so
+        # building it on self.si made a cycle through C++ that Python's collector cannot see
+        # (every plan leaked both; nanobind listed them at exit). Our checkMotion never reads
+        # the validator's space information.
+        self._motion_validator = _Motion(ob.SpaceInformation(self.state_space))
         self.si.setMotionValidator(self._motion_validator)
         self.si.setup()
 
@@ -222,6 +227,10 @@ def _configure(planner, name: str, options: dict[str, Any]) -> None:
             raise InputError(f"planner {name!r} option {key}={value!r}: {error}") from None
 
 
+#: Samples FMT* is given per second of budget when the caller sets no ``num_samples``.
+_FMT_SAMPLES_PER_S = 3000.0
+
+
 def solve(
     space: GroupSpace,
     x_start: np.ndarray,
@@ -268,6 +277,12 @@ def solve(
             # the Panda's arm) made RRT-Connect faster and far more reliable in cluttered
             # scenes (MotionBenchMaker: all 300 problems solved, mean time halved and more).
             planner.setRange(_SHORT_RANGE[name] * float(osp.state_space.getMaximumExtent()))
+        if name == "fmt" and "num_samples" not in options:
+            # FMT* draws all its samples and their neighbourhoods before it checks the time:
+            # with OMPL's 1000 samples that took 150 ms, so a 50 ms budget ran 3x over. The
+            # sample count follows the budget instead (about 3000 samples/s), so a step that
+            # cannot be interrupted stays within the time the caller gave.
+            planner.setNumSamples(int(min(1000, max(30, _FMT_SAMPLES_PER_S * time_limit))))
         _configure(planner, name, options)
         planner.setProblemDefinition(pdef)
         planner.setup()

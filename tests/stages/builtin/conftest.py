@@ -110,10 +110,18 @@ class Planned:
 
 @pytest.fixture(scope="session")
 def planned(panda, grasp_options) -> Planned:
-    """The pick-and-place, planned once (seed 0) for two solutions."""
+    """The pick-and-place, planned once (seed 0) for two solutions. The grasp database is
+    filled first (pybullet trials are setup, not planning), and the budget is a safety stop
+    only: the run ends when its two solutions are found, however busy the machine is."""
+    from grasping import GraspObject, best_grasps
+
     scene = table_scene()
+    can = scene.object("can")
+    options = {k: v for k, v in grasp_options.items() if k != "k"}
+    best_grasps(GraspObject(can.shape, mass=can.mass, friction=can.friction), grasp_options["k"],
+                name="can", progress=False, **options)  # fmt: skip
     task, stages = pick_place_task(panda, scene, grasp_options)
-    result = task.plan(max_solutions=2, timeout=90.0, seed=0)
+    result = task.plan(max_solutions=2, timeout=900.0, seed=0)
     return Planned(task, result, stages, ready_state(panda, scene))
 
 
