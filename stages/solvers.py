@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -722,7 +723,8 @@ class CartesianPlanner(Solver):
             )
             return self._wrap(robot, checker, motion, group)
         if isinstance(goal, WaypointsGoal):
-            return self._waypoints(robot, checker, q0, goal, group, need)
+            deadline = time.perf_counter() + _budget(budget)
+            return self._waypoints(robot, checker, q0, goal, group, need, deadline)
         q1 = _goal_q(robot, goal, q0, group)
         frame = robot.end_effector().tool_frame.name if robot.end_effectors else None
         if frame is None:
@@ -761,7 +763,14 @@ class CartesianPlanner(Solver):
         )
 
     def _waypoints(
-        self, robot, checker, q0: np.ndarray, goal: WaypointsGoal, group: str, need: float
+        self,
+        robot,
+        checker,
+        q0: np.ndarray,
+        goal: WaypointsGoal,
+        group: str,
+        need: float,
+        deadline: float = math.inf,
     ) -> SolverResult:
         from tamp.motion.cartesian import cartesian_path
 
@@ -769,6 +778,16 @@ class CartesianPlanner(Solver):
         q = q0
         n = len(goal.X_WF)
         for k, X in enumerate(goal.X_WF):
+            if k and time.perf_counter() > deadline:  # the budget bounds the waypoints
+                return self._result(
+                    robot,
+                    checker,
+                    np.vstack(parts),
+                    group,
+                    success=False,
+                    message=f"out of time after waypoint {k} of {n}",
+                    fraction=k / n,
+                )
             motion = cartesian_path(
                 robot, checker, q, X, frame=goal.frame, group=group, **self._options(1.0)
             )

@@ -39,6 +39,7 @@ BENCHMARKS: dict[str, str] = {
     "grasps": "grasping.bench",
     "symbolic": "symbolic.bench",
     "tasks": "tasks.bench",
+    "reliability": "tasks.reliability_bench",
 }
 
 #: ``tamp COMMAND`` -> module that provides ``main(argv: list[str]) -> int``.
