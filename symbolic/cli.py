@@ -4,14 +4,16 @@ Plans (or decomposes with ``--htn``), prints the plan and the statistics, and ch
 with the independent validator. ``--check PLAN`` validates a plan file instead of planning;
 ``--top-k K`` prints the K cheapest plans; ``--json`` ends with one JSON object.
 
-Exit codes: 0 a valid plan, 1 bad input, 2 bad usage, 3 no plan (unsolvable or a limit), 4 the
-plan failed validation (a bug: please report it).
+Exit codes: 0 a valid plan, 1 bad input, 2 bad usage (such as ``--time-limit 0``), 3 no plan
+(unsolvable, no HTN decomposition, or a limit), 4 the plan failed validation (a bug: please
+report it).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
@@ -21,7 +23,7 @@ from symbolic.errors import SymbolicError
 from symbolic.heuristics import HEURISTICS
 from symbolic.plan import Plan, read_plan_file
 from symbolic.planner import DEFAULT_HEURISTIC, SEARCHES, Planner, load_domain, load_problem
-from symbolic.search import SearchLimits
+from symbolic.search import SearchLimits, SearchStatus
 from symbolic.validate import ValidationResult, validate_plan
 
 __all__ = ["main"]
@@ -75,17 +77,49 @@ def _parser() -> argparse.ArgumentParser:
         help="a top-level HTN task such as '(achieve-goals)' (repeatable; "
         "default: the methods' root)",
     )
-    parser.add_argument("--top-k", type=int, metavar="K", help="print the K cheapest plans")
-    parser.add_argument("--check", metavar="PLAN", help="validate this plan file; do not plan")
-    parser.add_argument("--node-limit", type=int, metavar="N", help="stop after N expansions")
     parser.add_argument(
-        "--time-limit", type=float, metavar="S", help="stop after S seconds of search"
+        "--top-k", type=_positive_int, metavar="K", help="print the K cheapest plans (K >= 1)"
+    )
+    parser.add_argument("--check", metavar="PLAN", help="validate this plan file; do not plan")
+    parser.add_argument(
+        "--node-limit",
+        type=_positive_int,
+        metavar="N",
+        help="stop after N expansions (N >= 1)",
+    )
+    parser.add_argument(
+        "--time-limit",
+        type=_positive_seconds,
+        metavar="S",
+        help="stop after S seconds of search (S > 0)",
     )
     parser.add_argument("--out", metavar="FILE", help="write the plan to FILE")
     parser.add_argument(
         "--json", action="store_true", help="end the output with one JSON object of results"
     )
     return parser
+
+
+def _positive_int(text: str) -> int:
+    """An argparse type: a whole number of at least 1 (argparse turns the error into exit 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _positive_seconds(text: str) -> float:
+    """An argparse type: a positive, finite number of seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
+    return value
 
 
 def _validation_line(result: ValidationResult) -> str:
@@ -199,6 +233,12 @@ def _run_htn(
     result = planner.plan(args.task, limits=limits)
     stats = result.statistics
     print(f"status: {result.status.value} (HTN, methods {args.htn})")
+    if result.status is SearchStatus.NO_DECOMPOSITION:
+        # Not "unsolvable": the methods are hand-written advice, and a plan may still exist.
+        print(
+            "the HTN methods found no decomposition that reaches the goal; this does not prove "
+            "the problem unsolvable (plan without --htn to search for a plan)"
+        )
     report.update(
         status=result.status.value,
         search="htn",

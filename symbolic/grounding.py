@@ -330,19 +330,23 @@ class Grounder:
         self.function_values: dict[FactKey, float] = {
             (term.name, *term.args): value for term, value in problem.numeric_init
         }
-        # Truth of the initial state: static facts and fluent facts.
-        self.static: set[FactKey] = set()
-        self.init_fluent: set[FactKey] = set()
+        # Truth of the initial state: static facts and fluent facts. These, and every other
+        # collection of facts that is iterated, are dicts used as ordered sets: a set of
+        # strings iterates in an order that changes with PYTHONHASHSEED, and that order
+        # would decide fact numbers, action order and so search tie-breaking (plans of
+        # different lengths from run to run).
+        self.static: dict[FactKey, None] = {}
+        self.init_fluent: dict[FactKey, None] = {}
         for atom in problem.init:
             key = fact_key(atom)
-            (self.init_fluent if atom.predicate in self.fluent else self.static).add(key)
+            (self.init_fluent if atom.predicate in self.fluent else self.static)[key] = None
         # Fact numbering (fluent facts only).
         self.facts: list[FactKey] = []
         self.fact_ids: dict[FactKey, int] = {}
         #: For each fluent predicate, the bit set of its facts numbered so far.
         self.predicate_masks: dict[str, int] = {}
         # The relaxed fixpoint: reached atoms (static and fluent) with join indexes.
-        self.reached: set[FactKey] = set()
+        self.reached: dict[FactKey, None] = {}
         self._index: dict[str, dict[tuple[int, ...], dict[tuple[str, ...], list[FactKey]]]] = (
             defaultdict(dict)
         )
@@ -526,7 +530,7 @@ class Grounder:
     def _add_reached(self, key: FactKey) -> bool:
         if key in self.reached:
             return False
-        self.reached.add(key)
+        self.reached[key] = None
         for table, getter in self._index_entries.get(key[0], ()):
             table.setdefault(getter(key), []).append(key)
         return True
@@ -940,20 +944,20 @@ class Grounder:
         changed static fact re-checks only the actions whose preconditions or effect conditions
         mention it.
         """
-        changed_static: set[FactKey] = set()
+        changed_static: dict[FactKey, None] = {}
         for key in remove:
             if key[0] in self.fluent:
-                self.init_fluent.discard(key)
+                self.init_fluent.pop(key, None)
             elif key in self.static:
-                self.static.discard(key)
-                changed_static.add(key)
+                del self.static[key]
+                changed_static[key] = None
         delta: list[FactKey] = []
         for key in add:
             if key[0] in self.fluent:
-                self.init_fluent.add(key)
+                self.init_fluent[key] = None
             elif key not in self.static:
-                self.static.add(key)
-                changed_static.add(key)
+                self.static[key] = None
+                changed_static[key] = None
             if self._add_reached(key):
                 delta.append(key)
         with gc_paused():

@@ -691,7 +691,9 @@ class LMCutHeuristic(Heuristic):
         buckets: dict[int, list[int]] = {}
         push = heapq.heappush
         pop = heapq.heappop
-        for a in cut:
+        # In action order: the order facts enter the buckets decides ties between equal h_max,
+        # so the landmarks found; a set's order is not one to rely on.
+        for a in sorted(cut):
             c = cost[a]
             for g in action_groups[a]:
                 if unsat[g]:

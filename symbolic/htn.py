@@ -139,8 +139,9 @@ class HtnStatistics:
 
 @dataclass(frozen=True, slots=True)
 class HtnResult:
-    """The outcome of HTN planning: SOLVED with a plan, UNSOLVABLE when every decomposition
-    failed (for these methods), or the limit that stopped it."""
+    """The outcome of HTN planning: SOLVED with a plan, NO_DECOMPOSITION when every
+    decomposition failed (for these methods: not a proof that no plan exists), or the limit
+    that stopped it."""
 
     status: SearchStatus
     plan: Plan | None
@@ -259,7 +260,9 @@ class HtnPlanner:
             agenda = (task, agenda)
         stack: list[Iterator[tuple[int, Any, Any, bool]]] = [self._alternatives(init, agenda, None)]
         decompositions = primitives = backtracks = steps = 0
-        status = SearchStatus.UNSOLVABLE
+        # Every alternative tried without success proves nothing about the problem, only that
+        # these methods do not decompose it.
+        status = SearchStatus.NO_DECOMPOSITION
         solution: Any = None
         found = False
         while stack:
@@ -268,15 +271,15 @@ class HtnPlanner:
                 stack.pop()
                 backtracks += 1
                 continue
+            if 0 <= node_limit <= steps:
+                status = SearchStatus.NODE_LIMIT
+                break
             state, rest, plan, kind = nxt
             if kind:
                 primitives += 1
             else:
                 decompositions += 1
             steps += 1
-            if steps == node_limit:
-                status = SearchStatus.NODE_LIMIT
-                break
             if steps % 256 == 0 and time.perf_counter() > deadline:
                 status = SearchStatus.TIME_LIMIT
                 break

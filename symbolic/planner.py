@@ -259,7 +259,7 @@ class Planner:
 
     def remove_facts(self, facts: Iterable[str | Atom]) -> None:
         """Make ``facts`` false in the initial state."""
-        atoms = {self._atom(f) for f in facts}
+        atoms = dict.fromkeys(self._atom(f) for f in facts)  # ordered: it orders the regrounding
         kept = tuple(a for a in self._problem.init if a not in atoms)
         if len(kept) == len(self._problem.init):
             return

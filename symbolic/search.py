@@ -54,10 +54,16 @@ _BOOST = 1000
 
 
 class SearchStatus(enum.Enum):
-    """Why a search stopped; truthy only when a plan was found."""
+    """Why a search stopped; truthy only when a plan was found.
+
+    ``UNSOLVABLE`` is a proof (the search exhausted the reachable states). ``NO_DECOMPOSITION``
+    is HTN planning's failure: the methods found no decomposition that reaches the goal, which
+    says nothing about whether a plan exists (the methods may just not cover the problem).
+    """
 
     SOLVED = "solved"
     UNSOLVABLE = "unsolvable"
+    NO_DECOMPOSITION = "no decomposition"
     NODE_LIMIT = "node limit reached"
     TIME_LIMIT = "time limit reached"
 
@@ -69,11 +75,29 @@ class SearchStatus(enum.Enum):
 class SearchLimits:
     """When to give up: after ``nodes`` expansions or ``time_s`` seconds of search (wall clock).
 
-    ``None`` means no limit.
+    ``None`` means no limit. A search expands at most ``nodes`` states. Raises
+    :class:`~symbolic.errors.SymbolicInputError` unless ``nodes`` is a positive integer and
+    ``time_s`` a positive number.
     """
 
     nodes: int | None = None
     time_s: float | None = None
+
+    def __post_init__(self) -> None:
+        from symbolic.errors import SymbolicInputError
+
+        nodes = self.nodes
+        if nodes is not None and (isinstance(nodes, bool) or not isinstance(nodes, int)):
+            raise SymbolicInputError(f"the node limit must be an integer, got {nodes!r}")
+        if nodes is not None and nodes < 1:
+            raise SymbolicInputError(f"the node limit must be at least 1, got {nodes}")
+        time_s = self.time_s
+        if time_s is not None and (
+            isinstance(time_s, bool) or not isinstance(time_s, int | float) or not time_s > 0
+        ):
+            raise SymbolicInputError(
+                f"the time limit must be a positive number of seconds, got {time_s!r}"
+            )
 
 
 #: No node or time limit.
@@ -120,7 +144,9 @@ class _Clock:
         self.deadline = self.start + limits.time_s if limits.time_s is not None else INF
 
     def exceeded(self, expanded: int) -> SearchStatus | None:
-        if expanded == self.node_limit:
+        """Whether to stop before one more expansion, ``expanded`` having been done (looks at
+        the clock every few calls)."""
+        if 0 <= self.node_limit <= expanded:
             return SearchStatus.NODE_LIMIT
         if expanded % _CLOCK_EVERY == 0 and time.perf_counter() > self.deadline:
             return SearchStatus.TIME_LIMIT
@@ -240,12 +266,12 @@ def astar_steps(
                 expanded, generated, evaluated, reopened, dead_ends, h0, clock.elapsed()
             )
             return SearchResult(SearchStatus.SOLVED, plan, stats, name, heuristic.name, actions)
-        closed.add(state)
-        expanded += 1
         stop = clock.exceeded(expanded)
         if stop is not None:
             status = stop
             break
+        closed.add(state)
+        expanded += 1
         if expanded & _YIELD_MASK == 0:
             yield
         for a in applicable(state):
@@ -354,12 +380,12 @@ def _astar_incremental(
                 expanded, generated, evaluated, reopened, dead_ends, h0, clock.elapsed()
             )
             return SearchResult(SearchStatus.SOLVED, plan, stats, name, heuristic.name, actions)
-        closed.add(state)
-        expanded += 1
         stop = clock.exceeded(expanded)
         if stop is not None:
             status = stop
             break
+        closed.add(state)
+        expanded += 1
         if expanded & _YIELD_MASK == 0:
             yield
         landmarks = landmarks_of.pop(state, None)
@@ -469,13 +495,13 @@ def _eager_gbfs(
             priorities[0] += 1
         if state in closed:
             continue  # taken from the other open list before
-        closed.add(state)
-        helpful = preferred_of.pop(state, None) if use_preferred else None
-        expanded += 1
         stop = clock.exceeded(expanded)
         if stop is not None:
             status = stop
             break
+        closed.add(state)
+        helpful = preferred_of.pop(state, None) if use_preferred else None
+        expanded += 1
         for a in applicable(state):
             child = successor(state, a)
             generated += 1
@@ -533,6 +559,7 @@ def _lazy_gbfs(
     priorities = [0, 0]
     counter = 0
     best_h = h0
+    # The initial state is expanded below, before the loop: it counts as the first expansion.
     expanded = 1
     generated = dead_ends = 0
     evaluated = 1
@@ -571,11 +598,11 @@ def _lazy_gbfs(
         if h_child == INF:
             dead_ends += 1
             continue
-        expanded += 1
         stop = clock.exceeded(expanded)
         if stop is not None:
             status = stop
             break
+        expanded += 1
         if h_child < best_h:
             best_h = h_child
             if use_preferred:

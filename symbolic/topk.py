@@ -99,12 +99,12 @@ def _top_k_plans(
         count = expansions.get(state, 0)
         if count >= k:
             continue
-        expansions[state] = count + 1
-        expanded += 1
         stop = clock.exceeded(expanded)
         if stop is not None:
             status = stop
             break
+        expansions[state] = count + 1
+        expanded += 1
         on_path = _path_states(node)
         for a in applicable(state):
             child = successor(state, a)

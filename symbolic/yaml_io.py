@@ -41,6 +41,7 @@ conditional effect ``{when: F, then: EFFECT}``, a universal effect ``{forall: [?
 EFFECT}``, a cost ``{cost: 3}`` or ``{cost: (road-length ?a ?b)}``, or a PDDL effect string.
 
 Errors name the file, line and column, as for PDDL; both formats go through the same checks.
+A YAML tag (``!!python/tuple``, ``!!str``, ``!mine``) is refused there, not dropped.
 """
 
 from __future__ import annotations
@@ -341,9 +342,42 @@ def _kind(node: Node) -> str:
     return f"'{node.value}'"
 
 
+class _UntaggedLoader(yaml.SafeLoader):
+    """A loader whose composer refuses every explicit tag (``!!python/tuple``, ``!!str``, ``!x``).
+
+    The readers here walk the composed nodes and never construct Python objects, so a tag
+    would otherwise be dropped without a word (``init: !!python/tuple [p]`` read as ``[p]``).
+    The kernel's loader (a safe loader) refuses such tags too; so does this one, with the
+    file, line and column of the tag.
+    """
+
+    def compose_node(self, parent: Node | None, index: int) -> Node | None:
+        event = self.peek_event()
+        tag = getattr(event, "tag", None)
+        if tag is not None and not isinstance(event, yaml.AliasEvent):
+            mark = event.start_mark
+            raise _TagError(tag, mark)
+        return super().compose_node(parent, index)
+
+
+class _TagError(Exception):
+    """An explicit tag met by :class:`_UntaggedLoader`, carried out of PyYAML's composer."""
+
+    def __init__(self, tag: str, mark: yaml.Mark) -> None:
+        super().__init__(tag)
+        self.tag = tag
+        self.mark = mark
+
+
 def _compose(text: str, file: str | None) -> Node:
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=_UntaggedLoader)
+    except _TagError as error:
+        raise ParseError(
+            "plain YAML (tags are not allowed)",
+            found=f"the tag '{_short_tag(error.tag)}'",
+            where=SourceLocation(file, error.mark.line + 1, error.mark.column + 1),
+        ) from None
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         where = SourceLocation(file, mark.line + 1, mark.column + 1) if mark else None
@@ -355,6 +389,12 @@ def _compose(text: str, file: str | None) -> Node:
             "a YAML mapping", found="an empty document", where=SourceLocation(file, 1, 1)
         )
     return node
+
+
+def _short_tag(tag: str) -> str:
+    """``tag:yaml.org,2002:python/tuple`` -> ``!!python/tuple`` (as it was written)."""
+    prefix = "tag:yaml.org,2002:"
+    return "!!" + tag[len(prefix) :] if tag.startswith(prefix) else tag
 
 
 def _section(key: str, offset: int, items: SList) -> SList:

@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+from tamp.errors import InputError
+
 log = logging.getLogger(__name__)
 
 SPECS_DIR = Path(__file__).resolve().parent / "specs"
@@ -36,6 +38,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--no-serve", action="store_true", help="plan and write the file only")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
     args = parser.parse_args(argv)
+    check_writable(args.out)
 
     from tasks.pipeline import run_pipeline
     from tasks.plan_cli import format_summary
@@ -58,3 +61,32 @@ def main(argv: list[str]) -> int:
     if args.no_browser:
         view_args.append("--no-browser")
     return view(view_args)
+
+
+def check_writable(path: Path) -> None:
+    """Make sure the solution file ``path`` can be written, before minutes of planning.
+
+    Creates its folder if needed. Raises :class:`~tamp.errors.InputError` naming the path and
+    the operating system's reason (``--out /proc/nope/x.json: cannot create the folder
+    /proc/nope: No such file or directory``).
+    """
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(
+            f"--out {path}: cannot create the folder {folder}: {error.strerror or error}"
+        ) from None
+    if path.is_dir():
+        raise InputError(f"--out {path}: is a folder, not a file")
+    existed = path.exists()
+    try:
+        # Append mode leaves an existing file as it is; a file made here is removed again.
+        with open(path, "a", encoding="utf-8"):
+            pass
+    except OSError as error:
+        raise InputError(
+            f"--out {path}: cannot write the file: {error.strerror or error}"
+        ) from None
+    if not existed:
+        path.unlink(missing_ok=True)

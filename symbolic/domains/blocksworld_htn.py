@@ -4,8 +4,8 @@ Repeatedly move a block that can go straight to its final place (on the table, o
 that is already final and clear); when none can, put a misplaced block that is in the way on
 the table. Every block is moved at most twice, so a plan has at most 4 steps per block (the
 optimum is NP-hard to find; this is within a factor of two of it). The goal is read from the
-problem: its ``(on x y)`` and ``(ontable x)`` atoms; blocks it does not mention may end
-anywhere.
+problem: its ``(on x y)``, ``(ontable x)`` and ``(clear x)`` atoms; blocks it does not mention
+may end anywhere, except on a block that the goal wants clear or wants another block on.
 
 The root task is ``(achieve-goals)``. Works with the IPC domain and with
 ``symbolic/domains/blocksworld.pddl`` (same predicate and action names).
@@ -34,29 +34,44 @@ def _positions(state: HtnState) -> tuple[dict[str, str], set[str]]:
     return where, clear
 
 
-def _goal_positions(state: HtnState) -> dict[str, str]:
+def _goal_positions(state: HtnState) -> tuple[dict[str, str], dict[str, str | None]]:
+    """Where the goal wants each block, and for each block that must end with a given block on
+    it (or, ``None``, with nothing on it) that block."""
     goal = {x: y for x, y in state.goal_facts("on")}
     for (x,) in state.goal_facts("ontable"):
         goal[x] = _TABLE
-    return goal
+    above: dict[str, str | None] = {y: x for x, y in state.goal_facts("on")}
+    for (x,) in state.goal_facts("clear"):
+        above.setdefault(x, None)
+    return goal, above
 
 
 def _is_done(
-    block: str, where: dict[str, str], goal: dict[str, str], memo: dict[str, bool]
+    block: str,
+    where: dict[str, str],
+    goal: tuple[dict[str, str], dict[str, str | None]],
+    memo: dict[str, bool],
 ) -> bool:
-    """True when ``block`` and everything below it are where the goal wants them."""
+    """True when ``block`` and everything below it are where the goal wants them.
+
+    A block the goal says nothing about is not done when it sits on a block that the goal
+    wants some other block on (or wants clear): it is in the way and has to move. Without
+    this, with the goal ``(on a x)`` and ``y`` on ``x``, ``y`` counted as done, ``x`` never
+    became clear and the methods found nothing to do.
+    """
     if block == _TABLE:
         return True
     known = memo.get(block)
     if known is not None:
         return known
+    target, above = goal
     below = where.get(block, _TABLE)
-    if block in goal and goal[block] != below:
+    if block in target and target[block] != below:
         done = False
     elif below == _TABLE:
         done = True
-    elif below == _HAND:
-        done = False
+    elif below == _HAND or (below in above and above[below] != block):
+        done = False  # in the hand, or in the way of the block that must go on ``below``
     else:
         done = _is_done(below, where, goal, memo)
     memo[block] = done
@@ -75,7 +90,7 @@ def achieve_goals(state: HtnState) -> list[tuple[str, ...]] | None:
     for block in where:
         if _is_done(block, where, goal, memo) or block not in clear:
             continue
-        target = goal.get(block, _TABLE)
+        target = goal[0].get(block, _TABLE)
         if target == _TABLE:
             return [("move-one", block, _TABLE), ("achieve-goals",)]
         if _is_done(target, where, goal, memo) and target in clear:

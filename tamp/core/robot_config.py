@@ -31,6 +31,7 @@ __all__ = [
     "builtin_robot_path",
     "load_robot_config",
     "resolve_path",
+    "robot_config_path",
 ]
 
 _ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
@@ -102,13 +103,43 @@ class RobotConfig:
         return frozenset(frozenset((p.link_a, p.link_b)) for p in self.disabled_collisions)
 
 
-def builtin_robot_path(name: str) -> Path:
-    """Path of a built-in robot config (``panda``); raises InputError for an unknown name."""
+def builtin_robot_path(name: str, *, where: str | None = None) -> Path:
+    """Path of a built-in robot config (``panda``).
+
+    Raises InputError for an unknown name, listing the built-in ones; ``where`` (such as
+    ``task.yaml:5 (robot)``) names the file, line and key that asked for the robot.
+    """
     path = _ROBOTS_DIR / f"{name}.yaml"
     if not path.is_file():
         known = sorted(p.stem for p in _ROBOTS_DIR.glob("*.yaml") if "_" not in p.stem)
-        raise InputError(f"unknown built-in robot {name!r}; built in: {', '.join(known)}")
+        raise InputError(
+            f"unknown built-in robot {name!r}; built in: {', '.join(known)} "
+            "(or give the path of a robot config .yaml)",
+            where=where,
+        )
     return path
+
+
+def robot_config_path(path_or_name: str | Path, *, where: str | None = None) -> Path:
+    """The robot config file meant by ``path_or_name``: a built-in robot's name (a bare word
+    such as ``panda``) or the path of a config file (anything with a folder or a suffix).
+
+    Raises InputError for an unknown built-in name or a missing file; ``where`` names the
+    file, line and key that asked for it.
+    """
+    text = str(path_or_name)
+    candidate = Path(text).expanduser()
+    if "/" in text or "\\" in text or candidate.suffix:
+        try:
+            path = candidate.resolve()
+        except (OSError, ValueError) as error:  # a NUL byte, a loop of symbolic links
+            raise InputError(
+                f"not a usable robot config path {text!r}: {error}", where=where
+            ) from None
+        if not path.is_file():
+            raise InputError(f"robot config file not found: {path}", where=where)
+        return path
+    return builtin_robot_path(text, where=where)
 
 
 def resolve_path(text: str, base: Path) -> Path:
@@ -317,19 +348,16 @@ def read_disabled_pairs(path: Path) -> tuple[DisabledPair, ...]:
     return tuple(pairs)
 
 
-def load_robot_config(path_or_name: str | Path) -> RobotConfig:
+def load_robot_config(path_or_name: str | Path, *, where: str | None = None) -> RobotConfig:
     """Load a robot config from a YAML file, or a built-in robot by name (``"panda"``).
 
     Raises :class:`~tamp.errors.InputError` naming file, line and key for a missing key, a value
     of the wrong type, an unknown key, or a URDF / package folder that does not exist. Joint and
     link names are checked against the URDF later, by :class:`~tamp.core.robot_model.RobotModel`.
+    An unknown built-in name or a missing config file is reported at ``where``, the place
+    (``task.yaml:5 (robot)``) that asked for the robot, when the caller gives it.
     """
-    text = str(path_or_name)
-    path = (
-        builtin_robot_path(text)
-        if not text.endswith((".yaml", ".yml")) and "/" not in text
-        else Path(text).expanduser().resolve()
-    )
+    path = robot_config_path(path_or_name, where=where)
     data = load_yaml(path)
     reader = _Reader(path)
     if not isinstance(data, dict):

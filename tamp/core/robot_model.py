@@ -27,7 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from tamp.core.robot_config import EndEffectorConfig, RobotConfig, load_robot_config
+from tamp.core.robot_config import (
+    EndEffectorConfig,
+    RobotConfig,
+    load_robot_config,
+    robot_config_path,
+)
 from tamp.core.shapes import check_solid
 from tamp.core.transforms import pose_from_xyz_rpy
 from tamp.errors import InputError
@@ -496,13 +501,16 @@ def _load_robot_cached(key: str) -> RobotModel:
     return RobotModel(load_robot_config(key))
 
 
-def load_robot(path_or_name: str | Path = "panda", *, cached: bool = True) -> RobotModel:
+def load_robot(
+    path_or_name: str | Path = "panda", *, cached: bool = True, where: str | None = None
+) -> RobotModel:
     """Load a robot from a robot config file, or a built-in robot by name (``"panda"``).
 
     Models are cached per config path (a model is read-only by convention); pass
-    ``cached=False`` for a private copy.
+    ``cached=False`` for a private copy. ``where`` (``task.yaml:5 (robot)``) names the place
+    that asked for the robot: an unknown built-in name or a missing config file is reported
+    there.
     """
-    key = str(path_or_name)
-    if key.endswith((".yaml", ".yml")) or "/" in key:
-        key = str(Path(key).expanduser().resolve())
+    # The config's absolute path: the cache key, and an unknown name reported at ``where``.
+    key = str(robot_config_path(path_or_name, where=where))
     return _load_robot_cached(key) if cached else RobotModel(load_robot_config(key))

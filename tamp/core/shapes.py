@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
@@ -26,6 +27,8 @@ from tamp.errors import InputError
 
 if TYPE_CHECKING:
     import coal
+
+_T = TypeVar("_T")
 
 __all__ = [
     "Box",
@@ -113,16 +116,7 @@ class Mesh:
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
     def __post_init__(self) -> None:
-        scale = self.scale
-        if isinstance(scale, int | float):
-            scale = (float(scale),) * 3
-        if len(scale) != 3:
-            raise InputError(f"mesh {self.path}: scale must have 3 values, got {scale!r}")
-        object.__setattr__(
-            self,
-            "scale",
-            tuple(_positive(f"scale[{i}]", v, f"mesh {self.path}") for i, v in enumerate(scale)),
-        )
+        object.__setattr__(self, "scale", _mesh_scale(self.scale, f"mesh {self.path}"))
         object.__setattr__(self, "path", str(Path(self.path).expanduser().resolve()))
         self.vertices()  # fail now, with the file and the reason, not deep inside a checker
 
@@ -136,6 +130,16 @@ class Mesh:
 
 
 Shape = Box | Cylinder | Sphere | Mesh
+
+
+def _mesh_scale(scale: Any, what: str) -> tuple[float, float, float]:
+    """A mesh scale: one positive number or three; raises InputError naming ``what``."""
+    if isinstance(scale, int | float):
+        scale = (float(scale),) * 3
+    if len(scale) != 3:
+        raise InputError(f"{what}: scale must have 3 values, got {scale!r}")
+    x, y, z = (_positive(f"scale[{i}]", v, what) for i, v in enumerate(scale))
+    return x, y, z
 
 
 @functools.lru_cache(maxsize=256)
@@ -193,24 +197,67 @@ def load_mesh_faces(path: str | Path) -> np.ndarray:
     return _load_mesh(str(path))[1]
 
 
-def shape_from_dict(data: dict[str, Any], *, where: str = "shape") -> Shape:
-    """Build a shape from ``{"type": "box", "size": [...]}`` and the like (as in task YAML)."""
+def shape_from_dict(
+    data: Mapping[str, Any], *, where: str = "shape", path: str | Path | None = None
+) -> Shape:
+    """Build a shape from ``{"type": "box", "size": [...]}`` and the like (as in task YAML).
+
+    Raises InputError naming ``where`` (``object 'table'``) and what is wrong. Given the YAML
+    file ``path`` that ``data`` was read from (a :class:`~tamp.core.yaml_io.LineDict`), with
+    ``where`` its key path (``objects[0].shape``), the error points at the key at fault and
+    its line: ``size`` for a negative box size (``robot.yaml:14 (objects[0].shape.size)``),
+    ``radius`` or ``length`` for a cylinder, ``type`` for an unknown type, the shape's own
+    line for a missing key.
+    """
+
+    def at(key: str) -> str:
+        if path is not None:
+            from tamp.core.yaml_io import where as yaml_where
+
+            return yaml_where(path, data, key, f"{where}.{key}")
+        return where
+
+    if not isinstance(data, Mapping):
+        raise InputError(f"a shape must be a mapping with a 'type', got {data!r}", where=where)
     kind = data.get("type")
+    if not isinstance(kind, str) or kind not in _SHAPE_KEYS:
+        raise InputError(
+            f"unknown shape type {kind!r}; expected box, cylinder, sphere, mesh", where=at("type")
+        )
+    for key in _SHAPE_KEYS[kind]:
+        if key not in data:
+            raise InputError(f"a {kind} needs the key {key!r}", where=at(key))
+    if kind == "box":
+        return _at_key(at("size"), lambda: Box(tuple(data["size"])))
+    if kind == "cylinder":
+        radius = _at_key(at("radius"), lambda: _positive("radius", data["radius"], "cylinder"))
+        length = _at_key(at("length"), lambda: _positive("length", data["length"], "cylinder"))
+        return Cylinder(radius, length)
+    if kind == "sphere":
+        return _at_key(at("radius"), lambda: Sphere(data["radius"]))
+    scale = data.get("scale", (1.0, 1.0, 1.0))
+    scale = tuple(scale) if isinstance(scale, list | tuple) else scale
+    mesh_scale = _at_key(at("scale"), lambda: _mesh_scale(scale, f"mesh {data['path']}"))
+    return _at_key(at("path"), lambda: Mesh(data["path"], mesh_scale))
+
+
+#: The keys each shape type needs.
+_SHAPE_KEYS: dict[str, tuple[str, ...]] = {
+    "box": ("size",),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+    "mesh": ("path",),
+}
+
+
+def _at_key(where: str, build: Callable[[], _T]) -> _T:
+    """``build()``, with an InputError or a bad value reported at ``where``."""
     try:
-        if kind == "box":
-            return Box(tuple(data["size"]))
-        if kind == "cylinder":
-            return Cylinder(data["radius"], data["length"])
-        if kind == "sphere":
-            return Sphere(data["radius"])
-        if kind == "mesh":
-            scale = data.get("scale", (1.0, 1.0, 1.0))
-            return Mesh(data["path"], tuple(scale) if isinstance(scale, list | tuple) else scale)
-    except KeyError as error:
-        raise InputError(f"{where}: a {kind} needs the key {error.args[0]!r}") from None
-    except TypeError as error:
-        raise InputError(f"{where}: bad value for a {kind}: {error}") from None
-    raise InputError(f"{where}: unknown shape type {kind!r}; expected box, cylinder, sphere, mesh")
+        return build()
+    except InputError as error:
+        raise InputError(str(error), where=where) from None
+    except (TypeError, ValueError) as error:
+        raise InputError(f"bad value: {error}", where=where) from None
 
 
 @functools.lru_cache(maxsize=512)

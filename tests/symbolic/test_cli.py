@@ -3,8 +3,21 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
+
+import pytest
 
 from symbolic.cli import main
+
+from .conftest import REPO
+
+#: Goal (on a x) with y sitting on x: a plan exists (put y away, stack a on x).
+STUCK_PROBLEM = """(define (problem a-on-x) (:domain blocksworld) (:objects x y a)
+  (:init (ontable x) (on y x) (clear y) (ontable a) (clear a) (handempty))
+  (:goal (on a x)))
+"""
 
 
 def test_plans_and_prints_the_plan_and_statistics(domains, capsys) -> None:
@@ -99,3 +112,72 @@ def test_top_k_prints_several_valid_plans(domains, capsys) -> None:
     assert 0 == code
     assert "plan 1 (3 steps, cost 3)" in out and "plan 2 " in out
     assert 2 == out.count("valid: the plan is valid")
+
+
+@pytest.mark.parametrize(
+    "limit", [["--time-limit", "-1"], ["--time-limit", "0"], ["--node-limit", "-3"]]
+)
+def test_a_limit_that_is_not_positive_is_a_usage_error(domains, limit, capsys) -> None:
+    """--time-limit -1 or 0 and --node-limit -3 are refused with one error line, exit code 2."""
+    with pytest.raises(SystemExit) as caught:
+        main([str(domains / "manipulation.pddl"), str(domains / "pick_pour_place.pddl"), *limit])
+
+    errors = [
+        line for line in capsys.readouterr().err.splitlines() if line.startswith("tamp symbolic:")
+    ]
+    assert 2 == caught.value.code
+    assert [f"tamp symbolic: error: argument {limit[0]}:"] == [e.split(" must")[0] for e in errors]
+
+
+def test_htn_without_a_decomposition_does_not_say_unsolvable(domains, tmp_path, capsys) -> None:
+    """Methods that decompose nothing report 'no decomposition', not a proof of unsolvability."""
+    problem = tmp_path / "a_on_x.pddl"
+    problem.write_text(STUCK_PROBLEM)
+    methods = tmp_path / "idle_methods.py"
+    methods.write_text(
+        "from symbolic.htn import MethodLibrary\n"
+        "METHODS = MethodLibrary(root=(('achieve-goals',),))\n"
+        "METHODS.declare('achieve-goals', lambda state: None)\n"
+    )
+
+    code = main([str(domains / "blocksworld.pddl"), str(problem), "--htn", str(methods)])
+
+    out = capsys.readouterr().out
+    searched = main([str(domains / "blocksworld.pddl"), str(problem)])
+    assert 3 == code
+    assert "status: no decomposition (HTN" in out
+    assert "does not prove the problem unsolvable" in out
+    assert "status: unsolvable" not in out
+    assert 0 == searched  # a plan exists
+
+
+def test_the_same_plan_under_two_hash_seeds(shared) -> None:
+    """Eager GBFS on IPC blocks 8-2 gives the same plan and the same counts whatever
+    PYTHONHASHSEED is (set order once decided fact numbers: 30 steps under one seed, 22 under
+    the other)."""
+    blocks = shared / "pddl" / "blocks"
+    reports = []
+    for seed in ("0", "1"):
+        run = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "symbolic.cli",
+                str(blocks / "domain.pddl"),
+                str(blocks / "probBLOCKS-8-2.pddl"),
+                "--search",
+                "gbfs",
+                "--json",
+            ],
+            capture_output=True,
+            text=True,
+            cwd=REPO,
+            env={**os.environ, "PYTHONHASHSEED": seed},
+            timeout=120,
+            check=True,
+        )
+        report = json.loads(run.stdout.strip().splitlines()[-1])
+        counts = {k: v for k, v in report["statistics"].items() if k != "time_s"}
+        reports.append((report["plan"], counts))
+
+    assert reports[0] == reports[1]

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import itertools
+import random
+
 import pytest
 
-from symbolic.bench import random_blocks_problem
+from symbolic.bench import _random_towers, random_blocks_problem
 from symbolic.domains.blocksworld_htn import METHODS as BLOCKS_METHODS
 from symbolic.errors import ModelError, SymbolicInputError
 from symbolic.htn import HtnPlanner, MethodLibrary, load_methods
@@ -34,6 +37,64 @@ def test_blocksworld_methods_solve_random_problems_validly(blocksworld, seed) ->
     assert SearchStatus.SOLVED == result.status
     assert validate_plan(blocksworld, problem, result.plan.steps).valid
     assert len(result.plan) <= 4 * 30
+
+
+def test_blocksworld_methods_move_a_block_without_a_goal_off_a_goal_block(blocksworld) -> None:
+    """Goal (on a x) with y, which the goal does not mention, on x: y is in the way and is put
+    down first (the methods used to count y as placed and answer "no decomposition")."""
+    problem = parse_problem(
+        """(define (problem a-on-x) (:domain blocksworld) (:objects x y a)
+      (:init (ontable x) (on y x) (clear y) (ontable a) (clear a) (handempty))
+      (:goal (on a x)))""",
+        blocksworld,
+    )
+
+    result = HtnPlanner(blocksworld, problem, BLOCKS_METHODS).plan()
+
+    expected = ["(unstack y x)", "(put-down y)", "(pick-up a)", "(stack a x)"]
+    assert expected == [str(step) for step in result.plan]
+    assert validate_plan(blocksworld, problem, result.plan.steps).valid
+
+
+def _partial_goal_problem(rng: random.Random, n: int) -> str:
+    """Random towers at the start; as the goal, about half of the on facts of other random
+    towers and nothing else (so blocks without a goal sit on goal blocks)."""
+    blocks = [f"b{i}" for i in range(n)]
+    init = ["(handempty)"]
+    for tower in _random_towers(blocks, rng):
+        init.append(f"(ontable {tower[0]})")
+        init.extend(f"(on {upper} {lower})" for lower, upper in itertools.pairwise(tower))
+        init.append(f"(clear {tower[-1]})")
+    goal = [
+        f"(on {upper} {lower})"
+        for tower in _random_towers(blocks, rng)
+        for lower, upper in itertools.pairwise(tower)
+        if rng.random() < 0.5
+    ]
+    return (
+        f"(define (problem partial-{n}) (:domain blocksworld) (:objects {' '.join(blocks)})"
+        f" (:init {' '.join(init)}) (:goal (and {' '.join(goal or ['(handempty)'])})))"
+    )
+
+
+def test_blocksworld_methods_solve_random_partial_goals(blocksworld) -> None:
+    """On 15 random problems of 6 to 12 blocks whose goals name only some on facts, the
+    methods always decompose (blocksworld is always solvable) and the validator accepts
+    every plan (before the fix 3 of these 15 got no decomposition)."""
+    rng = random.Random(7)
+    outcomes = []
+    for _ in range(15):
+        n = rng.randint(6, 12)
+        problem = parse_problem(_partial_goal_problem(rng, n), blocksworld)
+        result = HtnPlanner(blocksworld, problem, BLOCKS_METHODS).plan()
+        valid = (
+            result.plan is not None and validate_plan(blocksworld, problem, result.plan.steps).valid
+        )
+        outcomes.append(
+            (result.status, valid, result.plan is not None and len(result.plan) <= 4 * n)
+        )
+
+    assert [(SearchStatus.SOLVED, True, True)] * 15 == outcomes
 
 
 def test_blocksworld_methods_work_with_the_ipc_domain(shared) -> None:
@@ -95,15 +156,16 @@ def test_backtracking_over_a_method_whose_subtasks_fail(blocksworld) -> None:
     assert result.statistics.backtracks >= 1
 
 
-def test_no_decomposition_is_unsolvable(blocksworld) -> None:
-    """If every method fails the result is UNSOLVABLE, not an exception."""
+def test_no_decomposition_is_its_own_status(blocksworld) -> None:
+    """If every method fails the result is NO_DECOMPOSITION (no proof that no plan exists, so
+    not UNSOLVABLE), not an exception."""
     problem = parse_problem(random_blocks_problem(3, 2), blocksworld)
     library = MethodLibrary(root=(("go",),))
     library.declare("go", lambda state: [("stack", "b0", "b0")], lambda state: None)
 
     result = HtnPlanner(blocksworld, problem, library).plan()
 
-    assert (SearchStatus.UNSOLVABLE, None) == (result.status, result.plan)
+    assert (SearchStatus.NO_DECOMPOSITION, None) == (result.status, result.plan)
 
 
 def test_an_unknown_task_is_an_input_error(blocksworld) -> None:
@@ -158,4 +220,7 @@ methods:
     result = HtnPlanner(manipulation, problem, library).plan([("go", "bottle")])
 
     # t1 and t2 are offered (the bottle is not on them) and both fail: pick needs it there.
-    assert (SearchStatus.UNSOLVABLE, 2) == (result.status, result.statistics.decompositions)
+    assert (SearchStatus.NO_DECOMPOSITION, 2) == (
+        result.status,
+        result.statistics.decompositions,
+    )

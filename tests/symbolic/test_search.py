@@ -70,6 +70,50 @@ def test_a_node_limit_stops_the_search_with_that_status() -> None:
     assert SearchStatus.NODE_LIMIT == result.status
 
 
+@pytest.mark.parametrize("search", ["lazy-gbfs", "gbfs", "astar", "wastar"])
+def test_a_node_limit_of_one_expands_one_state(domains, search) -> None:
+    """--node-limit 1 stops every search, lazy GBFS included (it used to count the start as one
+    expansion and then only stop at exactly 1, so it never stopped), after one expansion."""
+    domain = read_domain_file(domains / "manipulation.pddl")
+    problem = read_problem_file(domains / "pick_pour_place.pddl", domain)
+    task = Grounder(domain, problem).task()
+
+    result = search_task(task, search=search, limits=SearchLimits(nodes=1))
+
+    assert (SearchStatus.NODE_LIMIT, 1) == (result.status, result.statistics.expanded)
+
+
+def test_a_node_limit_of_n_expands_n_states(domains) -> None:
+    """With a budget of N expansions each search expands exactly N states before it stops."""
+    domain = read_domain_file(domains / "manipulation.pddl")
+    problem = read_problem_file(domains / "pick_pour_place.pddl", domain)
+    task = Grounder(domain, problem).task()
+
+    expanded = {
+        search: search_task(task, search=search, limits=SearchLimits(nodes=2)).statistics.expanded
+        for search in ("lazy-gbfs", "gbfs", "astar")
+    }
+
+    assert {"lazy-gbfs": 2, "gbfs": 2, "astar": 2} == expanded
+
+
+@pytest.mark.parametrize(
+    ("limits", "message"),
+    [
+        ({"nodes": 0}, "node limit must be at least 1"),
+        ({"nodes": -3}, "node limit must be at least 1"),
+        ({"time_s": 0}, "time limit must be a positive number"),
+        ({"time_s": -1.0}, "time limit must be a positive number"),
+    ],
+)
+def test_limits_that_are_not_positive_are_refused(limits, message) -> None:
+    """A node limit below 1 or a time limit of 0 s or less is misuse, refused by name."""
+    from symbolic.errors import SymbolicInputError
+
+    with pytest.raises(SymbolicInputError, match=message):
+        SearchLimits(**limits)
+
+
 def test_a_goal_true_at_the_start_gives_an_empty_plan() -> None:
     """When the initial state satisfies the goal, the plan is empty and costs nothing."""
     _, _, task = _load(

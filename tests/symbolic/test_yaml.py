@@ -113,3 +113,36 @@ def test_invalid_yaml_syntax_is_a_parse_error_with_its_place() -> None:
 
     assert "valid YAML" in str(caught.value)
     assert "d.yaml:3" in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("value", "tag", "column"),
+    [
+        ('!!python/tuple ["on c"]', "!!python/tuple", 7),
+        ("[!!str on c]", "!!str", 8),
+        ("!lamps [on c]", "!lamps", 7),
+    ],
+)
+def test_a_yaml_tag_is_refused_with_its_place(value, tag, column) -> None:
+    """A tag in a YAML problem is refused at its file, line and column, not dropped (the
+    kernel's YAML loader refuses such tags too)."""
+    domain = parse_domain_yaml(LIGHTS_YAML)
+    text = LIGHTS_PROBLEM_YAML.replace("init: [on c, linked a b]", f"init: {value}")
+
+    with pytest.raises(ParseError) as caught:
+        parse_problem_yaml(text, domain, file="lamps.yaml")
+
+    where = caught.value.where
+    assert ("lamps.yaml", 5, column) == (where.file, where.line, where.column)
+    assert f"found the tag '{tag}'" in str(caught.value)
+
+
+def test_a_yaml_tag_in_a_domain_is_refused_too() -> None:
+    """The domain reader refuses tags as the problem reader does."""
+    text = LIGHTS_YAML.replace("types: {lamp: object}", "types: !!map {lamp: object}")
+
+    with pytest.raises(ParseError) as caught:
+        parse_domain_yaml(text, file="lights.yaml")
+
+    assert "lights.yaml:4:" in str(caught.value)
+    assert "tags are not allowed" in str(caught.value)

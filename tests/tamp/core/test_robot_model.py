@@ -119,3 +119,47 @@ def test_sampled_configurations_respect_limits_and_seed(panda: RobotModel) -> No
 def test_load_robot_is_cached() -> None:
     """Loading the built-in robot twice gives the same (read-only) model object."""
     assert load_robot("panda") is load_robot("panda")
+
+
+def test_an_unknown_built_in_robot_is_reported_where_it_was_asked_for() -> None:
+    """An unknown robot name is reported at the file, line and key that named it, with the
+    built-in names."""
+    with pytest.raises(InputError) as caught:
+        load_robot("pande", where="task.yaml:5 (robot)")
+
+    message = str(caught.value)
+    assert message.startswith("task.yaml:5 (robot): unknown built-in robot 'pande'")
+    assert "built in: panda" in message
+
+
+def test_a_config_path_with_another_suffix_is_a_file_not_a_robot_name(tmp_path: Path) -> None:
+    """``my_robot.YAML`` is looked up as a file (and reported missing as one), not as the name
+    of a built-in robot."""
+    missing = tmp_path / "my_robot.YAML"
+
+    with pytest.raises(InputError) as caught:
+        load_robot_config(missing, where="task.yaml:5 (robot.config)")
+
+    assert f"task.yaml:5 (robot.config): robot config file not found: {missing}" == str(
+        caught.value
+    )
+
+
+def test_a_negative_box_size_in_yaml_points_at_the_size_line(tmp_path: Path) -> None:
+    """A shape read from YAML with a negative size is reported at the line of ``size:``, not
+    at the shape's first line (``type:``); an unknown type at the ``type:`` line."""
+    from tamp.core.shapes import shape_from_dict
+    from tamp.core.yaml_io import load_yaml
+
+    config = tmp_path / "tool.yaml"
+    config.write_text(
+        "shapes:\n  - type: box\n    size: [0.1, -0.2, 0.3]\n  - type: cone\n    radius: 0.1\n"
+    )
+    shapes = load_yaml(config)["shapes"]
+    messages = []
+    for i, data in enumerate(shapes):
+        with pytest.raises(InputError) as caught:
+            shape_from_dict(data, where=f"shapes[{i}]", path=config)
+        messages.append(str(caught.value).split(": ")[0])
+
+    assert ["tool.yaml:3 (shapes[0].size)", "tool.yaml:4 (shapes[1].type)"] == messages
