@@ -141,7 +141,9 @@ def check_solution_file(
                 for k, qk in enumerate(Q):
                     report.states += 1
                     if not checker.is_valid_exact(qk):
-                        pairs = ", ".join(f"{a} - {b}" for a, b in checker.colliding_pairs(qk)[:3])
+                        pairs = checker.limit_violation(qk) or ", ".join(
+                            f"{a} - {b}" for a, b in checker.colliding_pairs(qk)[:3]
+                        )
                         report.violations.append(
                             f"{where}: in collision at sample {k} of {len(Q)}: "
                             f"{pairs or 'joint limits'}"

@@ -19,18 +19,30 @@ with coal's cached GJK guess turned off and a tolerance of 1e-8 (with the defaul
 penetrations of 1 mm here). :meth:`~CollisionChecker.is_valid_exact` skips the filter entirely
 and serves as the independent check of the filter.
 
+Every validity check (:meth:`~CollisionChecker.is_valid`, :meth:`~CollisionChecker.is_valid_batch`,
+:meth:`~CollisionChecker.is_valid_exact`, :meth:`~CollisionChecker.check_motion`, discrete and
+continuous, and :meth:`~CollisionChecker.check_path`) also refuses a state outside the robot's
+joint limits (by more than :data:`LIMIT_TOLERANCE`), and
+:meth:`~CollisionChecker.limit_violation` says which joint, its value and its limits
+(``"panda_finger_joint1 = 0.24 is outside [0, 0.04]"``). A caller that wants the geometry alone
+asks for it by name: ``limits=False``. The planners' fast paths
+(:meth:`~CollisionChecker.is_valid_unchecked`, :meth:`~CollisionChecker.motion_is_free` and the
+compiled planners) test geometry only: they sample within the limits.
+
 Checkers are cached per collision signature of the scene: use :func:`checker_for`.
-Joint limits are not collision: see :meth:`RobotModel.within_limits`.
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import logging
 import math
+import operator
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -39,10 +51,18 @@ from tamp.core import gjk_kernels as gjk
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene
 from tamp.core.shapes import Box, Cylinder, Mesh, Shape, Sphere, load_mesh_vertices, to_coal
-from tamp.core.sphere_model import SphereSet, SphereTree, sphere_model_of_points
+from tamp.core.sphere_model import (
+    SphereSet,
+    SphereTree,
+    load_sphere_models,
+    save_sphere_models,
+    sphere_cache_path,
+    sphere_model_of_points,
+)
 from tamp.errors import InputError
 
 __all__ = [
+    "LIMIT_TOLERANCE",
     "CollisionChecker",
     "CollisionStats",
     "DistanceReport",
@@ -55,6 +75,8 @@ log = logging.getLogger(__name__)
 
 #: Default motion-check resolution: no robot point moves more than this between checks (m).
 DEFAULT_RESOLUTION = 0.01
+#: A joint this far (rad or m) beyond a position limit still counts as within it (rounding).
+LIMIT_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -63,7 +85,12 @@ class MotionCheck:
 
     ``last_valid`` is the fraction of the motion, in [0, 1], up to the last state known free
     before the first collision (1.0 when free; only meaningful with ``ordered=True``).
-    ``pair`` names the first colliding pair found, when asked for.
+    ``pair`` names the first colliding pair found, when asked for. ``reason`` says why the
+    motion is not free: ``"motion end: panda_finger_joint1 = 0.24 is outside [0, 0.04]"`` (a
+    state outside the joint limits; nothing was collision-checked then), ``"in collision:
+    panda_hand - box"``, ``"in collision"`` when the pair was not asked for, or ``"not proven
+    free: closest pair panda_hand - box at 0.0004 m"`` (within the margin of a continuous
+    check); empty when free.
     """
 
     valid: bool
@@ -71,6 +98,7 @@ class MotionCheck:
     states_checked: int
     pair: tuple[str, str] | None = None
     q_invalid: np.ndarray | None = None
+    reason: str = ""
 
     def __bool__(self) -> bool:
         return self.valid
@@ -96,6 +124,8 @@ class CollisionStats:
     motion_checks: int = 0
     undecided_states: int = 0
     exact_pair_checks: int = 0
+    #: States refused for a joint outside its limits, before any collision test.
+    outside_limits: int = 0
     extra: dict[str, int] = field(default_factory=dict)
 
 
@@ -137,39 +167,128 @@ def _mesh_planes(path: str, scale: tuple[float, float, float]) -> np.ndarray:
     return np.ascontiguousarray(ConvexHull(vertices).equations, dtype=float)
 
 
-@functools.lru_cache(maxsize=16)
-def _robot_spheres(robot: RobotModel) -> tuple[tuple[SphereTree, SphereSet], ...]:
-    """Outer sphere trees and inner spheres of every collision geometry of ``robot``, each in
-    the geometry's own frame."""
+#: One robot collision geometry as the sphere models see it: ("box", size), ("sphere", radius),
+#: ("capsule", radius, length), ("cylinder", radius, length) or ("points", vertices (N, 3)).
+_GeometryInput = tuple
+
+
+def _robot_sphere_inputs(robot: RobotModel) -> list[_GeometryInput]:
+    """What the sphere models of ``robot``'s collision geometries are built from, in order:
+    primitives' kinds and sizes (m) and meshes' scaled vertices (the mesh files are already
+    loaded with the robot). Raises InputError for a geometry the checker does not support."""
     import coal
 
-    spheres = []
+    inputs: list[_GeometryInput] = []
     for g in robot.collision_model.geometryObjects:
         shape = g.geometry
         if isinstance(shape, coal.Box):
-            spheres.append(_shape_spheres(Box(tuple(2.0 * np.asarray(shape.halfSide)))))
+            inputs.append(("box", tuple(float(v) for v in 2.0 * np.asarray(shape.halfSide))))
         elif isinstance(shape, coal.Sphere):
-            spheres.append(_shape_spheres(Sphere(float(shape.radius))))
+            inputs.append(("sphere", float(shape.radius)))
         elif isinstance(shape, coal.Capsule):
-            # covered by the cylinder around it; its inner spheres from the cylinder inside it
-            r, h = float(shape.radius), 2.0 * float(shape.halfLength)
-            tree, _ = _shape_spheres(Cylinder(r, h + 2.0 * r))
-            _, inner = _shape_spheres(Cylinder(r, h))
-            spheres.append((tree, inner))
+            inputs.append(("capsule", float(shape.radius), 2.0 * float(shape.halfLength)))
         elif isinstance(shape, coal.Cylinder):
-            spheres.append(
-                _shape_spheres(Cylinder(float(shape.radius), 2.0 * float(shape.halfLength)))
-            )
+            inputs.append(("cylinder", float(shape.radius), 2.0 * float(shape.halfLength)))
         elif g.meshPath:
             vertices = load_mesh_vertices(g.meshPath) * np.asarray(g.meshScale)
-            spheres.append(sphere_model_of_points(vertices))
+            inputs.append(("points", np.ascontiguousarray(vertices, dtype=float)))
         else:
             raise InputError(
                 f"robot {robot.name!r}: collision geometry {g.name!r} is a "
                 f"{type(shape).__name__}, which the checker does not support; use a mesh, box, "
                 "cylinder, sphere or capsule"
             )
+    return inputs
+
+
+def _build_robot_spheres(
+    inputs: list[_GeometryInput],
+) -> tuple[tuple[SphereTree, SphereSet], ...]:
+    """Outer sphere trees and inner spheres of each of ``inputs`` (see
+    :func:`_robot_sphere_inputs`), each in the geometry's own frame."""
+    spheres = []
+    for kind, *args in inputs:
+        if kind == "box":
+            spheres.append(_shape_spheres(Box(args[0])))
+        elif kind == "sphere":
+            spheres.append(_shape_spheres(Sphere(args[0])))
+        elif kind == "capsule":
+            # covered by the cylinder around it; its inner spheres from the cylinder inside it
+            r, h = args
+            tree, _ = _shape_spheres(Cylinder(r, h + 2.0 * r))
+            _, inner = _shape_spheres(Cylinder(r, h))
+            spheres.append((tree, inner))
+        elif kind == "cylinder":
+            spheres.append(_shape_spheres(Cylinder(*args)))
+        else:
+            spheres.append(sphere_model_of_points(args[0]))
     return tuple(spheres)
+
+
+@functools.cache
+def _sphere_sources() -> str:
+    """The code the robot's sphere models come from: :mod:`tamp.core.sphere_model`, the
+    functions here that call it, and the numpy and scipy (qhull) versions; read once per
+    process."""
+    import inspect
+
+    import scipy
+
+    from tamp.core import sphere_model
+
+    parts = [Path(sphere_model.__file__).read_text(encoding="utf-8")]
+    for function in (_build_robot_spheres, _shape_spheres, _cylinder_points):
+        parts.append(inspect.getsource(function))
+    parts.append(f"numpy {np.__version__} scipy {scipy.__version__}")
+    return "\n".join(parts)
+
+
+def _sphere_cache_key(inputs: list[_GeometryInput], sources: str) -> str:
+    """SHA-256 (hex) of everything the sphere models depend on: the geometry ``inputs``
+    (kinds, sizes and the meshes' vertices as loaded and scaled, as exact float bytes: they
+    change with a mesh file's contents, its scale or the loader) and the ``sources`` of the
+    code that builds them."""
+    h = hashlib.sha256(sources.encode())
+    for kind, *args in inputs:
+        h.update(f"|{kind}".encode())
+        for arg in args:
+            a = np.ascontiguousarray(arg, dtype=float)
+            h.update(str(a.shape).encode())
+            h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _load_or_build_robot_spheres(
+    robot: RobotModel, folder: Path | None = None
+) -> tuple[tuple[SphereTree, SphereSet], ...]:
+    """:func:`_build_robot_spheres` of ``robot``, read from ``folder`` (by default
+    :func:`~tamp.core.sphere_model.sphere_cache_path`) when built before from the same inputs
+    by the same code, else built and stored there. A cache that cannot be read or written
+    (damaged, a read-only folder) is rebuilt or skipped with a debug message, never an error:
+    building takes about 3 s for the Panda, reading a few milliseconds."""
+    inputs = _robot_sphere_inputs(robot)
+    key = _sphere_cache_key(inputs, _sphere_sources())
+    file = (folder if folder is not None else sphere_cache_path()) / f"{key[:32]}.npz"
+    try:
+        return load_sphere_models(file, key=key)
+    except FileNotFoundError:
+        pass
+    except (OSError, ValueError) as error:
+        log.debug("sphere cache %s not used, rebuilding: %s", file, error)
+    spheres = _build_robot_spheres(inputs)
+    try:
+        save_sphere_models(file, spheres, key=key)
+    except OSError as error:  # (a read-only folder, a full disk): the models are still good
+        log.debug("sphere cache %s not written: %s", file, error)
+    return spheres
+
+
+@functools.lru_cache(maxsize=16)
+def _robot_spheres(robot: RobotModel) -> tuple[tuple[SphereTree, SphereSet], ...]:
+    """Outer sphere trees and inner spheres of every collision geometry of ``robot``, each in
+    the geometry's own frame; kept on disk across processes (see
+    :func:`_load_or_build_robot_spheres`)."""
+    return _load_or_build_robot_spheres(robot)
 
 
 @dataclass(frozen=True)
@@ -599,6 +718,13 @@ class CollisionChecker:
         self.last_motion_proven = False
         self._one_status = np.zeros(1, dtype=np.int64)
         self._one_undecided = np.zeros((1, len(self._p_a)), dtype=np.bool_)
+        # The joint limits with the tolerance, as arrays (batches) and lists: one state's test
+        # over Python floats takes about 1 us, a third of the same test in numpy ufuncs, on an
+        # is_valid of about 11 us.
+        self._lower_ok = robot.lower - LIMIT_TOLERANCE
+        self._upper_ok = robot.upper + LIMIT_TOLERANCE
+        self._lower_list = self._lower_ok.tolist()
+        self._upper_list = self._upper_ok.tolist()
 
     # ------------------------------------------------------------------ bookkeeping
 
@@ -681,16 +807,49 @@ class CollisionChecker:
                 return int(p)
         return -1
 
-    def is_valid(self, q: np.ndarray) -> bool:
-        """True when ``q`` (full joint vector) has no collision."""
-        return self.is_valid_unchecked(self.robot.check_q(q))
+    def _within_limits(self, q: np.ndarray) -> bool:
+        """Whether the validated vector ``q`` is within the joint limits (with the tolerance)."""
+        v = q.tolist()
+        return all(map(operator.le, self._lower_list, v)) and all(
+            map(operator.le, v, self._upper_list)
+        )
+
+    def _describe_limits(self, q: np.ndarray) -> str:
+        """Every joint of ``q`` outside its limits, with its value and the limits (rad or m)."""
+        robot = self.robot
+        outside = np.flatnonzero((q < self._lower_ok) | (q > self._upper_ok))
+        return "; ".join(
+            f"{robot.joint_names[i]} = {q[i]:.4g} is outside "
+            f"[{robot.lower[i]:.4g}, {robot.upper[i]:.4g}]"
+            for i in outside
+        )
+
+    def limit_violation(self, q: np.ndarray) -> str | None:
+        """Why ``q`` is outside the joint limits, joint by joint (``"panda_finger_joint1 = 0.24
+        is outside [0, 0.04]"``, values in rad or m), or None when every joint is within its
+        limits (up to :data:`LIMIT_TOLERANCE`). The reason the validity checks give for refusing
+        a state that :meth:`colliding_pairs` finds free."""
+        q = self.robot.check_q(q)
+        return None if self._within_limits(q) else self._describe_limits(q)
+
+    def is_valid(self, q: np.ndarray, *, limits: bool = True) -> bool:
+        """True when ``q`` (full joint vector) is within the joint limits and has no collision.
+
+        ``limits=False`` tests the geometry alone. Why ``q`` is invalid:
+        :meth:`limit_violation`, else :meth:`first_colliding_pair`."""
+        q = self.robot.check_q(q)
+        if limits and not self._within_limits(q):
+            self.stats.outside_limits += 1
+            return False
+        return self.is_valid_unchecked(q)
 
     def is_valid_unchecked(self, q: np.ndarray) -> bool:
-        """:meth:`is_valid` without input validation, for planners' inner loops: ``q`` must be
-        a contiguous float array of length ``nq`` with finite values."""
+        """:meth:`is_valid` of the geometry alone without input validation, for planners' inner
+        loops (which sample within the joint limits): ``q`` must be a contiguous float array of
+        length ``nq`` with finite values."""
         self.stats.state_checks += 1
         if not self.use_filter:
-            return self.is_valid_exact(q, _validated=True)
+            return self._exact_geometry(q)
         status, undecided = self._one_status, self._one_undecided
         kernels.classify_batch(
             q[None, :], self._F, self._I, self._GF, self._GI, self.padding, True, status,
@@ -701,15 +860,29 @@ class CollisionChecker:
             return self._exact_pairs(q, np.flatnonzero(undecided[0])) < 0
         return bool(status[0] == kernels.FREE)
 
-    def is_valid_batch(self, Q: np.ndarray) -> np.ndarray:
-        """Validity (N,) bool of every row of ``Q`` (N, nq)."""
+    def is_valid_batch(self, Q: np.ndarray, *, limits: bool = True) -> np.ndarray:
+        """Validity (N,) bool of every row of ``Q`` (N, nq): within the joint limits and free
+        of collision. Rows outside the limits are not collision-checked; ``limits=False`` tests
+        the geometry alone. Why row i is invalid: :meth:`limit_violation` of ``Q[i]``, else
+        :meth:`first_colliding_pair`."""
         Q = self.robot.check_batch(Q)
-        return self._valid_rows(Q, stop_at_collision=False)
+        if not limits:
+            return self._valid_rows(Q, stop_at_collision=False)
+        inside = ((Q >= self._lower_ok) & (Q <= self._upper_ok)).all(axis=1)
+        if inside.all():
+            return self._valid_rows(Q, stop_at_collision=False)
+        self.stats.outside_limits += int(len(Q) - inside.sum())
+        valid = np.zeros(len(Q), dtype=bool)
+        if inside.any():
+            valid[inside] = self._valid_rows(
+                np.ascontiguousarray(Q[inside]), stop_at_collision=False
+            )
+        return valid
 
     def _valid_rows(self, Q: np.ndarray, *, stop_at_collision: bool) -> np.ndarray:
         self.stats.state_checks += len(Q)
         if not self.use_filter:
-            return np.array([self.is_valid_exact(q, _validated=True) for q in Q], dtype=bool)
+            return np.array([self._exact_geometry(q) for q in Q], dtype=bool)
         status, undecided, count = self._classify(Q, stop_at_collision)
         valid = status == kernels.FREE
         valid[count:] = False
@@ -718,18 +891,26 @@ class CollisionChecker:
             valid[i] = self._exact_pairs(Q[i], np.flatnonzero(undecided[i])) < 0
         return valid
 
-    def is_valid_exact(self, q: np.ndarray, *, _validated: bool = False) -> bool:
+    def is_valid_exact(self, q: np.ndarray, *, limits: bool = True) -> bool:
         """Validity of ``q`` by coal alone, through pinocchio's broadphase, without the sphere
-        filter: the reference the filter is tested against."""
-        if not _validated:
-            q = self.robot.check_q(q)
+        filter: the reference the filter is tested against. A state outside the joint limits
+        is invalid, unless ``limits=False`` (the geometry alone)."""
+        q = self.robot.check_q(q)
+        if limits and not self._within_limits(q):
+            self.stats.outside_limits += 1
+            return False
+        return self._exact_geometry(q)
+
+    def _exact_geometry(self, q: np.ndarray) -> bool:
+        """:meth:`is_valid_exact` of the geometry alone, for a validated ``q``."""
         if not self._pair_names:
             return True
         return not self._pin.computeCollisions(self._model, self._data, self._broadphase, q, True)
 
     def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
         """Names of every colliding pair at ``q`` (exact, all pairs), e.g.
-        ``[("panda_hand", "bottle")]``; empty when free."""
+        ``[("panda_hand", "bottle")]``; empty when free. Geometry only: a joint outside its
+        limits is no pair (see :meth:`limit_violation`)."""
         q = self.robot.check_q(q)
         self._pin.computeCollisions(
             self._model, self._data, self.geometry_model, self.geometry_data, q, False
@@ -741,7 +922,8 @@ class CollisionChecker:
         ]
 
     def first_colliding_pair(self, q: np.ndarray) -> tuple[str, str] | None:
-        """One colliding pair at ``q`` by name, or None when free."""
+        """One colliding pair at ``q`` by name, or None when free (geometry only, as
+        :meth:`colliding_pairs`)."""
         pairs = self.colliding_pairs(q)
         return pairs[0] if pairs else None
 
@@ -907,6 +1089,7 @@ class CollisionChecker:
         ordered: bool = False,
         name_pair: bool = False,
         continuous: bool | None = None,
+        limits: bool = True,
     ) -> MotionCheck:
         """Check the straight joint-space motion from ``q0`` to ``q1``.
 
@@ -921,6 +1104,10 @@ class CollisionChecker:
         state known free before the first collision; otherwise states are visited in bisection
         order, which finds collisions sooner. ``name_pair=True`` names the colliding pair (or,
         within the contact tolerance, the closest one).
+
+        A motion with an end outside the joint limits is refused before any collision test
+        (``reason`` names the joint; ``last_valid`` 0), even with ``check_start=False``;
+        ``limits=False`` checks the geometry alone.
         """
         q0 = self.robot.check_q(q0, "motion start")
         q1 = self.robot.check_q(q1, "motion end")
@@ -929,26 +1116,43 @@ class CollisionChecker:
                 f"motion resolution must be a positive length in metres, got {resolution!r}"
             )
         self.stats.motion_checks += 1
-        if check_start and not self.is_valid(q0):
+        # The motion is a straight line in joint space: each joint moves monotonically from
+        # its start value to its end value, so every state in between is within the limits if
+        # and only if both ends are. Two tests stand for the whole motion.
+        if limits and not (self._within_limits(q0) and self._within_limits(q1)):
+            self.stats.outside_limits += 1
+            what, q = ("motion end", q1) if self._within_limits(q0) else ("motion start", q0)
+            reason = f"{what}: {self._describe_limits(q)}"
+            return MotionCheck(False, 0.0, 0, None, q.copy(), reason)
+        if check_start and not self.is_valid_unchecked(q0):
             pair = self.first_colliding_pair(q0) if name_pair else None
-            return MotionCheck(False, 0.0, 1, pair, q0.copy())
+            return MotionCheck(False, 0.0, 1, pair, q0.copy(), _collision_reason(pair))
         if not self.use_filter:
             Q = self.motion_states(q0, q1, resolution)
             for k in range(1, len(Q)):
-                if not self.is_valid_exact(Q[k], _validated=True):
+                if not self._exact_geometry(Q[k]):
                     pair = self.first_colliding_pair(Q[k]) if name_pair else None
-                    return MotionCheck(False, (k - 1) / (len(Q) - 1), k, pair, Q[k].copy())
+                    return MotionCheck(
+                        False, (k - 1) / (len(Q) - 1), k, pair, Q[k].copy(), _collision_reason(pair)
+                    )
             return MotionCheck(True, 1.0, len(Q))
         bad, checked, q_bad, last_valid = self._motion(q0, q1, resolution, ordered, continuous)
         if bad < 0:
             return MotionCheck(True, 1.0, checked)
         pair = None
+        reason = "in collision"
         if name_pair:  # a collision, or (within the contact tolerance) the closest pair
             pair = self.first_colliding_pair(q_bad)
+            reason = _collision_reason(pair)
             if pair is None:
                 closest = self.distance(q_bad)
                 pair = (closest.name_a, closest.name_b)
-        return MotionCheck(False, last_valid, checked, pair, q_bad)
+                # (within the motion margin, or a proof too long to finish)
+                reason = (
+                    f"not proven free: closest pair {pair[0]} - {pair[1]} at "
+                    f"{closest.distance:.3g} m"
+                )
+        return MotionCheck(False, last_valid, checked, pair, q_bad, reason)
 
     def motion_is_free(
         self,
@@ -960,32 +1164,56 @@ class CollisionChecker:
         """Fast path for planners: is the motion from ``q0`` to ``q1`` free, continuously?
 
         Light validation only (finite values, a positive resolution, checked in the kernel): the
-        caller passes contiguous float arrays of length ``nq``.
+        caller passes contiguous float arrays of length ``nq``. The geometry alone, with no
+        joint-limit test: planners sample within the limits; :meth:`check_motion` tests them.
         """
         self.stats.motion_checks += 1
         return self._motion(q0, q1, resolution, False, continuous)[0] < 0
 
     def check_path(
-        self, path: np.ndarray, *, resolution: float = DEFAULT_RESOLUTION
+        self, path: np.ndarray, *, resolution: float = DEFAULT_RESOLUTION, limits: bool = True
     ) -> MotionCheck:
-        """Check a piecewise-linear path (M, nq): every waypoint and every segment."""
+        """Check a piecewise-linear path (M, nq): every waypoint and every segment.
+
+        A path with a waypoint outside the joint limits is refused before any collision test
+        (``reason`` names the waypoint and the joint; ``last_valid`` 0): the segments are
+        straight in joint space, so the waypoints are the only states to test.
+        ``limits=False`` checks the geometry alone.
+        """
         path = self.robot.check_batch(path, "path")
         if len(path) == 0:
             raise InputError("path: empty")
+        if limits:
+            inside = ((path >= self._lower_ok) & (path <= self._upper_ok)).all(axis=1)
+            if not inside.all():
+                self.stats.outside_limits += 1
+                k = int(np.argmin(inside))
+                reason = f"waypoint {k}: {self._describe_limits(path[k])}"
+                return MotionCheck(False, 0.0, 0, None, path[k].copy(), reason)
         if len(path) == 1:
-            ok = self.is_valid(path[0])
-            return MotionCheck(ok, 1.0 if ok else 0.0, 1)
+            ok = self.is_valid(path[0], limits=False)
+            return MotionCheck(ok, 1.0 if ok else 0.0, 1, reason="" if ok else "in collision")
         checked = 0
         for k in range(len(path) - 1):
             result = self.check_motion(
-                path[k], path[k + 1], resolution=resolution, check_start=k == 0
+                path[k], path[k + 1], resolution=resolution, check_start=k == 0, limits=False
             )
             checked += result.states_checked
             if not result:
                 return MotionCheck(
-                    False, k / (len(path) - 1), checked, result.pair, result.q_invalid
+                    False,
+                    k / (len(path) - 1),
+                    checked,
+                    result.pair,
+                    result.q_invalid,
+                    f"segment {k}: {result.reason}",
                 )
         return MotionCheck(True, 1.0, checked)
+
+
+def _collision_reason(pair: tuple[str, str] | None) -> str:
+    """A motion check's ``reason`` for a collision, with the pair when it was named."""
+    return f"in collision: {pair[0]} - {pair[1]}" if pair is not None else "in collision"
 
 
 def _bisection_order(index: np.ndarray) -> np.ndarray:

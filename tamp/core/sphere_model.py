@@ -17,13 +17,21 @@ interior points with the radius of the distance to the nearest facet plane.
 
 No library does this for coal hulls, so it is written here (VAMP and cuRobo use hand-made or
 optimised sphere sets; we derive ours from the meshes with a guarantee instead).
+
+Building a robot's models takes seconds (the Panda's: about 3 s), so
+:mod:`tamp.core.collision` keeps them on disk, in :func:`sphere_cache_path`, written with
+:func:`save_sphere_models` and read with :func:`load_sphere_models` as plain arrays.
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
+import os
+import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -31,8 +39,11 @@ __all__ = [
     "SphereSet",
     "SphereTree",
     "inner_spheres",
+    "load_sphere_models",
     "outer_sphere_tree",
     "outer_spheres",
+    "save_sphere_models",
+    "sphere_cache_path",
     "sphere_model_of_points",
 ]
 
@@ -237,3 +248,113 @@ def sphere_model_of_points(
     return _cached_model(
         vertices.tobytes(), vertices.shape, float(coarse_radius), float(fine_radius)
     )
+
+
+# ---------------------------------------------------------------------------- on disk
+
+#: The ``format`` entry of a file written by :func:`save_sphere_models`.
+FORMAT = "tamp-spheres/1"
+
+
+def sphere_cache_path() -> Path:
+    """``$TAMP_CACHE_DIR/spheres`` if that variable is set, else ``~/.cache/tamp/spheres``."""
+    root = os.environ.get("TAMP_CACHE_DIR")
+    base = Path(root).expanduser() if root else Path.home() / ".cache" / "tamp"
+    return base / "spheres"
+
+
+def _rows(spheres: SphereSet) -> np.ndarray:
+    return np.column_stack([spheres.centres.reshape(-1, 3), spheres.radii.reshape(-1)])
+
+
+def _set(rows: np.ndarray) -> SphereSet:
+    return SphereSet(np.ascontiguousarray(rows[:, :3]), np.ascontiguousarray(rows[:, 3]))
+
+
+def save_sphere_models(
+    file: Path, models: Sequence[tuple[SphereTree, SphereSet]], *, key: str
+) -> None:
+    """Write ``models`` (each an outer tree and inner spheres) to ``file`` (.npz) as plain
+    arrays, with ``key`` (what they were built from) to be checked on reading.
+
+    Atomic: written to a temporary file in the same folder and renamed into place, so a reader
+    never sees half a file. Raises OSError when the folder cannot be written.
+    """
+    coarse = [_rows(tree.coarse) for tree, _ in models]
+    fine = [_rows(f) for tree, _ in models for f in tree.fine]
+    inner = [_rows(spheres) for _, spheres in models]
+
+    def starts(blocks: list[np.ndarray]) -> np.ndarray:
+        return np.cumsum([0] + [len(b) for b in blocks], dtype=np.int64)
+
+    def rows(blocks: list[np.ndarray]) -> np.ndarray:
+        return np.concatenate(blocks) if blocks else np.zeros((0, 4))
+
+    arrays = {
+        "format": np.array(FORMAT),
+        "key": np.array(key),
+        "coarse": rows(coarse),
+        "coarse_start": starts(coarse),  # model m's coarse spheres: rows [start[m], start[m+1])
+        "fine": rows(fine),
+        "fine_start": starts(fine),  # coarse sphere k's fine spheres, k counted over all models
+        "inner": rows(inner),
+        "inner_start": starts(inner),
+    }
+    file.parent.mkdir(parents=True, exist_ok=True)
+    fd, partial = tempfile.mkstemp(dir=file.parent, prefix=f".{file.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as out:
+            np.savez(out, allow_pickle=False, **arrays)
+        os.chmod(partial, 0o644)  # mkstemp makes it private; the cache is for every user
+        os.replace(partial, file)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(partial)
+        raise
+
+
+def load_sphere_models(file: Path, *, key: str) -> tuple[tuple[SphereTree, SphereSet], ...]:
+    """The models :func:`save_sphere_models` wrote to ``file`` under ``key``.
+
+    Raises OSError when the file cannot be read and ValueError when it is not such a file
+    (damaged, another format, another key, arrays that do not fit together)."""
+    try:
+        with np.load(file, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+    except OSError:
+        raise
+    except Exception as error:  # zipfile and numpy raise many kinds for a damaged file
+        raise ValueError(f"{file}: not a sphere model file ({error})") from None
+    try:
+        if str(arrays["format"]) != FORMAT or str(arrays["key"]) != key:
+            raise ValueError(f"{file}: another format or key")
+        coarse, fine, inner = arrays["coarse"], arrays["fine"], arrays["inner"]
+        c_start, f_start, i_start = (
+            arrays["coarse_start"],
+            arrays["fine_start"],
+            arrays["inner_start"],
+        )
+    except KeyError as error:
+        raise ValueError(f"{file}: no array {error.args[0]!r}") from None
+    for name, rows in (("coarse", coarse), ("fine", fine), ("inner", inner)):
+        if rows.dtype != np.float64 or rows.ndim != 2 or rows.shape[1] != 4:
+            raise ValueError(f"{file}: {name} is not an (N, 4) float array")
+        if not np.isfinite(rows).all() or (rows[:, 3] < 0).any():
+            raise ValueError(f"{file}: {name} has non-finite values or negative radii")
+    for start, rows, count in (
+        (c_start, coarse, len(i_start) - 1),
+        (f_start, fine, len(coarse)),
+        (i_start, inner, len(c_start) - 1),
+    ):
+        ok = start.dtype == np.int64 and start.ndim == 1 and len(start) == count + 1
+        if not ok or start[0] != 0 or start[-1] != len(rows) or (np.diff(start) < 0).any():
+            raise ValueError(f"{file}: the sphere offsets do not fit the spheres")
+    models = []
+    for m in range(len(c_start) - 1):
+        first, last = int(c_start[m]), int(c_start[m + 1])
+        tree = SphereTree(
+            _set(coarse[first:last]),
+            tuple(_set(fine[f_start[k] : f_start[k + 1]]) for k in range(first, last)),
+        )
+        models.append((tree, _set(inner[i_start[m] : i_start[m + 1]])))
+    return tuple(models)

@@ -293,6 +293,17 @@ def cartesian_path(
             f"of {step} m / {rotation_step} rad (more than {MAX_STEPS}); use a larger step"
         )
 
+    outside = np.flatnonzero((q0 < robot.lower - 1e-9) | (q0 > robot.upper + 1e-9))
+    if len(outside):
+        name = robot.joint_names[int(outside[0])]
+        return MotionResult(
+            q0[None, :].copy(),
+            0.0,
+            StopReason.JOINT_LIMIT,
+            min_fraction <= 0.0,
+            f"start: {checker.limit_violation(q0) or f'joint {name} is outside its limits'}",
+            joint=name,
+        )
     start_ok = checker.is_valid(q0)
     if not start_ok:
         pair = checker.first_colliding_pair(q0)
@@ -304,17 +315,6 @@ def cartesian_path(
             f"start state in collision: {pair[0]} - {pair[1]}" if pair else "start in collision",
             pair=pair,
             collision_checks=1,
-        )
-    outside = np.flatnonzero((q0 < robot.lower - 1e-9) | (q0 > robot.upper + 1e-9))
-    if len(outside):
-        name = robot.joint_names[int(outside[0])]
-        return MotionResult(
-            q0[None, :].copy(),
-            0.0,
-            StopReason.JOINT_LIMIT,
-            min_fraction <= 0.0,
-            f"start: joint {name} is outside its limits",
-            joint=name,
         )
     if distance < 1e-12 and angle < 1e-12:
         return MotionResult(q0[None, :].copy(), 1.0, StopReason.COMPLETED, True, "completed")

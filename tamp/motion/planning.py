@@ -231,6 +231,9 @@ def _describe_invalid(checker: CollisionChecker, space: GroupSpace, q: np.ndarra
             for i in np.flatnonzero((x < space.lower - 1e-12) | (x > space.upper + 1e-12))
         ]
         return f"outside the joint limits of {', '.join(names)}"
+    violation = checker.limit_violation(q)  # a joint outside the group (a held finger)
+    if violation:
+        return violation
     pair = checker.first_colliding_pair(q)
     return f"in collision: {pair[0]} - {pair[1]}" if pair else "invalid"
 

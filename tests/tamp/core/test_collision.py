@@ -134,6 +134,8 @@ def test_motion_through_a_thin_obstacle_is_caught(panda: RobotModel) -> None:
     result = checker.check_motion(q0, q1, name_pair=True)
     assert not result
     assert result.pair is not None and "plate" in result.pair
+    assert f"in collision: {result.pair[0]} - {result.pair[1]}" == result.reason
+    assert "in collision" == checker.check_motion(q0, q1).reason
     ordered = checker.check_motion(q0, q1, ordered=True)
     assert 0.2 < ordered.last_valid < 0.5
 
@@ -247,6 +249,31 @@ def test_distance_names_the_closest_pair(panda: RobotModel) -> None:
     assert report.name_a in ("panda_leftfinger", "panda_rightfinger", "panda_hand")
     assert 0.05 < report.distance < 0.25
     assert report.distance == pytest.approx(np.linalg.norm(report.p_WA - report.p_WB), abs=1e-6)
+
+
+def test_a_continuous_check_names_the_pair_within_its_margin(panda: RobotModel) -> None:
+    """A motion that ends 0.5 mm from a ball (free, but within the continuous check's 1 mm
+    contact tolerance) passes the discrete check and fails the continuous one, whose reason
+    names the closest pair and its distance."""
+    q = panda.named_pose("ready")
+    X_WT = frame_pose(panda, q, "panda_tool")
+    p_WC = X_WT[:3, 3] + [0.0, 0.0, -0.25]
+    first = CollisionChecker(panda, Scene([WorldObject("ball", Sphere(0.05), make_pose(p_WC))]))
+    report = first.distance(q, include_self=False)
+    # moving the ball towards the robot along the closest points' line closes the gap by as much
+    n = (report.p_WB - report.p_WA) / np.linalg.norm(report.p_WB - report.p_WA)
+    p_WC = p_WC - (report.distance - 0.0005) * n
+    checker = CollisionChecker(panda, Scene([WorldObject("ball", Sphere(0.05), make_pose(p_WC))]))
+    q0 = q.copy()
+    q0[1] -= 0.2  # the shoulder tilted back: the motion brings the hand down to the ball
+
+    result = checker.check_motion(q0, q, continuous=True, name_pair=True)
+
+    assert checker.check_motion(q0, q)
+    assert not result
+    assert "ball" in result.pair
+    assert result.reason.startswith("not proven free: closest pair ")
+    assert result.reason.endswith("ball at 0.0005 m")
 
 
 def test_allowed_collision_pairs_are_skipped(panda: RobotModel) -> None:

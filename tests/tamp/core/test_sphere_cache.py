@@ -1,0 +1,137 @@
+"""The robot's sphere models on disk: read back equal to a fresh computation, keyed by their
+inputs and code, rebuilt from a damaged file, and never an error when the folder cannot be
+written."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tamp.core import collision
+from tamp.core.robot_model import RobotModel
+from tamp.core.sphere_model import load_sphere_models, sphere_cache_path
+
+
+def _arrays(models) -> list[np.ndarray]:
+    """Every array of a robot's sphere models, in order."""
+    out = []
+    for tree, inner in models:
+        out += [tree.coarse.centres, tree.coarse.radii, inner.centres, inner.radii]
+        for fine in tree.fine:
+            out += [fine.centres, fine.radii]
+    return out
+
+
+def _assert_equal_models(expected, actual) -> None:
+    assert len(expected) == len(actual)
+    assert [len(tree.fine) for tree, _ in expected] == [len(tree.fine) for tree, _ in actual]
+    for a, b in zip(_arrays(expected), _arrays(actual), strict=True):
+        assert (a.shape, a.dtype) == (b.shape, b.dtype)
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.fixture(scope="module")
+def fresh(panda: RobotModel):
+    """The Panda's sphere models computed without any cache."""
+    return collision._build_robot_spheres(collision._robot_sphere_inputs(panda))
+
+
+def test_a_second_build_reads_the_cache(
+    panda: RobotModel, fresh, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The first build writes one file; the second reads it (building is made to fail) and
+    gives arrays equal to a fresh computation."""
+    first = collision._load_or_build_robot_spheres(panda, tmp_path)
+    files = list(tmp_path.glob("*.npz"))
+
+    # (the key's code sources are read once per process, so the patch does not change it)
+    def no_build(inputs):
+        raise AssertionError("built again instead of read from the cache")
+
+    monkeypatch.setattr(collision, "_build_robot_spheres", no_build)
+    second = collision._load_or_build_robot_spheres(panda, tmp_path)
+
+    assert 1 == len(files)
+    assert [] == list(tmp_path.glob("*.tmp"))
+    _assert_equal_models(fresh, first)
+    _assert_equal_models(fresh, second)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "empty"])
+def test_a_damaged_cache_file_is_rebuilt(
+    panda: RobotModel, fresh, tmp_path: Path, caplog: pytest.LogCaptureFixture, damage: str
+) -> None:
+    """A cache file that does not load is rebuilt (with a debug message) and written again."""
+    collision._load_or_build_robot_spheres(panda, tmp_path)
+    (file,) = tmp_path.glob("*.npz")
+    data = file.read_bytes()
+    file.write_bytes(
+        {"garbage": b"not a sphere file", "truncated": data[:200], "empty": b""}[damage]
+    )
+
+    with caplog.at_level(logging.DEBUG, logger="tamp.core.collision"):
+        rebuilt = collision._load_or_build_robot_spheres(panda, tmp_path)
+
+    _assert_equal_models(fresh, rebuilt)
+    assert "rebuilding" in caplog.text
+    key = collision._sphere_cache_key(
+        collision._robot_sphere_inputs(panda), collision._sphere_sources()
+    )
+    _assert_equal_models(fresh, load_sphere_models(file, key=key))
+
+
+def test_a_file_under_another_key_is_not_used(panda: RobotModel, fresh, tmp_path: Path) -> None:
+    """A file whose stored key is not the one asked for is refused on reading."""
+    collision._load_or_build_robot_spheres(panda, tmp_path)
+    (file,) = tmp_path.glob("*.npz")
+
+    with pytest.raises(ValueError, match="key"):
+        load_sphere_models(file, key="0" * 64)
+
+
+def test_an_unwritable_cache_folder_falls_back_to_computing(
+    panda: RobotModel, fresh, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A cache folder that cannot be made (a file is in its way) gives the computed models
+    and a debug message, not an error."""
+    blocker = tmp_path / "blocker"
+    blocker.write_text("a file, not a folder")
+
+    with caplog.at_level(logging.DEBUG, logger="tamp.core.collision"):
+        spheres = collision._load_or_build_robot_spheres(panda, blocker / "spheres")
+
+    _assert_equal_models(fresh, spheres)
+    assert "not written" in caplog.text
+
+
+def test_the_key_follows_the_inputs_and_the_code(panda: RobotModel) -> None:
+    """The key is the same for the same inputs and code, and changes with a mesh's vertices,
+    a primitive's size and the source of the code."""
+    inputs = collision._robot_sphere_inputs(panda)
+    sources = collision._sphere_sources()
+    scaled = [(kind, *args) for kind, *args in inputs]
+    scaled[3] = ("points", inputs[3][1] * 1.001)
+
+    key = collision._sphere_cache_key(inputs, sources)
+
+    assert key == collision._sphere_cache_key(collision._robot_sphere_inputs(panda), sources)
+    assert key != collision._sphere_cache_key(scaled, sources)
+    assert key != collision._sphere_cache_key(inputs, sources + " ")
+    assert collision._sphere_cache_key([("box", (0.1, 0.2, 0.3))], sources) != (
+        collision._sphere_cache_key([("box", (0.1, 0.2, 0.31))], sources)
+    )
+    assert "def _build_robot_spheres" in sources
+    assert "def sphere_model_of_points" in sources
+
+
+def test_the_default_folder_follows_tamp_cache_dir(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The default folder is $TAMP_CACHE_DIR/spheres, else ~/.cache/tamp/spheres."""
+    monkeypatch.setenv("TAMP_CACHE_DIR", str(tmp_path))
+    assert tmp_path / "spheres" == sphere_cache_path()
+    monkeypatch.delenv("TAMP_CACHE_DIR")
+    assert Path.home() / ".cache" / "tamp" / "spheres" == sphere_cache_path()
