@@ -24,7 +24,7 @@ import json
 import logging
 import math
 import os
-import tempfile
+import secrets
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -503,12 +503,16 @@ def write_solution_file(
 ) -> Path:
     """Write the solution file of ``task``'s last run to ``path`` (atomically: a reader never
     sees half a file) and return the path. ``options`` go to :func:`solution_document`
-    (``description``, ``seed``, ``timeout``, ``max_solutions``, ``max_failures``)."""
+    (``description``, ``seed``, ``timeout``, ``max_solutions``, ``max_failures``).
+
+    The file gets the permissions of any new file (``0o666`` less the umask: ``0o644`` with
+    the usual umask), so the viewer or a colleague can read it. If anything fails, ``path`` is
+    left as it was and no temporary file is left beside it."""
     doc = solution_document(task, result, robot, initial_state, **options)
     text = json.dumps(doc, allow_nan=False, indent=indent)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+    fd, tmp = _create_beside(out)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
@@ -522,6 +526,21 @@ def write_solution_file(
     return out
 
 
+def _create_beside(out: Path) -> tuple[int, str]:
+    """A new, empty, uniquely named file in ``out``'s folder, opened for writing: ``(fd,
+    path)``. Unlike ``tempfile.mkstemp`` (always ``0o600``, private) it is created with
+    ``0o666`` and the kernel applies the umask, as for any new file; setting the mode
+    afterwards from ``os.umask`` would need to change the process-wide umask to read it."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        tmp = out.parent / f".{out.name}.{secrets.token_hex(4)}"  # as long as mkstemp's
+        try:
+            return os.open(tmp, flags, 0o666), str(tmp)
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name beside {out}")
+
+
 # ============================================================================ reading
 
 _MISSING = object()
@@ -533,6 +552,8 @@ def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
     if isinstance(value, int | float):
+        if isinstance(value, int) and value.bit_length() > 128:  # repr refuses > 4300 digits
+            return f"an integer of {value.bit_length()} bits"
         return f"the number {value!r}"
     if isinstance(value, str):
         return f"the string {value[:40]!r}"
@@ -593,13 +614,15 @@ class _Reader:
         return value
 
     def number(self, value: Any, path: str) -> float:
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, int | float)
-            or not math.isfinite(value)
-        ):
+        if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.expected(path, "a finite number", value)
-        return float(value)
+        try:
+            number = float(value)  # an integer beyond 1.8e308 overflows
+        except OverflowError:
+            raise self.expected(path, "a finite number", value) from None
+        if not math.isfinite(number):
+            raise self.expected(path, "a finite number", value)
+        return number
 
     def integer(self, value: Any, path: str) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -755,7 +778,7 @@ class _Parser:
                 out.append(Scene.from_dict(d))
             except InputError as error:
                 raise r.fail(path, str(error)) from None
-            except (KeyError, TypeError, ValueError) as error:
+            except (KeyError, TypeError, ValueError, ArithmeticError) as error:
                 raise r.fail(path, f"not a valid scene: {error!r}") from None
         return tuple(out)
 
@@ -960,7 +983,7 @@ class _Parser:
                 continue
             try:
                 arrays[what] = np.array(value, dtype=float)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise r.expected(
                     f"{path}.{what}", "an array of numbers (rows of equal length)", value
                 ) from None
@@ -983,7 +1006,7 @@ def read_solution_file(path: str | os.PathLike[str]) -> SolutionFile:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError(f"solution file not found: {p}") from None
-    except (OSError, UnicodeDecodeError) as error:
+    except (OSError, UnicodeDecodeError, ValueError) as error:  # ValueError: a NUL in the path
         raise InputError(f"cannot read solution file {p}: {error}") from None
     try:
         data = json.loads(text)
@@ -991,5 +1014,11 @@ def read_solution_file(path: str | os.PathLike[str]) -> SolutionFile:
         raise InputError(
             f"not valid JSON: {error.msg} (line {error.lineno}, column {error.colno})",
             where=str(p),
+        ) from None
+    except ValueError as error:  # an integer of more digits than int() converts
+        raise InputError(f"not valid JSON: {error}", where=str(p)) from None
+    except RecursionError:
+        raise InputError(
+            "not valid JSON: arrays and objects nested too deeply to read", where=str(p)
         ) from None
     return parse_solution_document(data, str(p))

@@ -64,6 +64,7 @@ class _Context:
 
     def error(self, message: str, key_path: str, line: int) -> InputError:
         name = self.path.name
+        key_path = key_path or "$"  # the document itself
         where = f"{name}:{line} ({key_path})" if line else f"{name} ({key_path})"
         return InputError(message, where=where)
 
@@ -85,6 +86,8 @@ def _kind(value: Any) -> str:
 
 
 def _show(value: Any) -> str:
+    if isinstance(value, int) and value.bit_length() > 128:  # repr refuses > 4300 digits
+        return f"(an integer of {value.bit_length()} bits)"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
@@ -121,7 +124,12 @@ class Number(Node):
     def check(self, value: Any, ctx: _Context, key_path: str, line: int) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ctx.error(f"expected a number, got {_kind(value)} {_show(value)}", key_path, line)
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # an integer beyond the largest float, 1.8e308
+            raise ctx.error(
+                f"expected a finite number, got {_show(value)}", key_path, line
+            ) from None
         if not math.isfinite(v):
             raise ctx.error(f"expected a finite number, got {value!r}", key_path, line)
         if self.minimum is not None:
@@ -355,7 +363,7 @@ class Fields(Node):
                 near = difflib.get_close_matches(str(key), list(self.fields), n=1, cutoff=0.6)
                 hint = f"did you mean {near[0]!r}?" if near else f"known: {', '.join(self.fields)}"
                 raise ctx.error(
-                    f"unknown key {key!r}; {hint}", _join(key_path, str(key)), lines(key) or line
+                    f"unknown key {key!r}; {hint}", _join(key_path, key), lines(key) or line
                 )
         out = LineDict()
         out.line = value.line if isinstance(value, LineDict) else line
@@ -417,8 +425,8 @@ class MapOf(Node):
         out.line = value.line if isinstance(value, LineDict) else line
         for k, v in value.items():
             kl = value.line_of(k) if isinstance(value, LineDict) else line
-            self.key.check(k, ctx, _join(key_path, str(k)), kl)
-            out[k] = self.value.check(v, ctx, _join(key_path, str(k)), kl)
+            self.key.check(k, ctx, _join(key_path, k), kl)
+            out[k] = self.value.check(v, ctx, _join(key_path, k), kl)
             out.lines[k] = kl
         return out
 
@@ -538,8 +546,15 @@ class Lazy(Node):
         return f"{self.name} (see above)"
 
 
-def _join(key_path: str, key: str) -> str:
-    return f"{key_path}.{key}" if key_path else key
+_PLAIN_KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
+
+
+def _join(key_path: str, key: Any) -> str:
+    """``key_path.key``; a key that is not a plain name (``1``, ``"a b"``, a newline) is
+    written ``key_path['a b']`` so the location stays one readable line."""
+    if isinstance(key, str) and _PLAIN_KEY.fullmatch(key):
+        return f"{key_path}.{key}" if key_path else key
+    return f"{key_path or '$'}[{key!r}]"
 
 
 def validate(node: Node, data: Any, path: str | Path) -> Any:

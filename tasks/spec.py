@@ -296,6 +296,17 @@ class _Loc:
         return InputError(message, where=where)
 
 
+def _file(text: str, base: Path) -> Path:
+    """``text`` (a path relative to ``base``) as an absolute path; InputError (without a
+    location, the caller adds it) for a text no file can be named by."""
+    if "\x00" in text:
+        raise InputError(f"{text!r} is not a file path (it contains a NUL character)")
+    try:
+        return (base / text).resolve()
+    except (OSError, RuntimeError, ValueError) as error:  # a symlink loop, an unusable name
+        raise InputError(f"{text!r} is not a usable file path: {error}") from None
+
+
 def _shape(d: Mapping[str, Any], base: Path) -> Shape:
     kind = d["type"]
     if kind == "box":
@@ -306,7 +317,7 @@ def _shape(d: Mapping[str, Any], base: Path) -> Shape:
         return Sphere(d["radius"])
     scale = d["scale"]
     scale = tuple(scale) if isinstance(scale, list) else (scale, scale, scale)
-    return Mesh(str((base / d["path"]).resolve()), scale)
+    return Mesh(str(_file(d["path"], base)), scale)
 
 
 def _rpy(rpy: Any) -> np.ndarray:
@@ -581,8 +592,20 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
 
     robot = data["robot"]
     robot_source = robot if isinstance(robot, str) else robot["config"]
+    robot_where = data if isinstance(robot, str) else robot
+    robot_key = "robot" if isinstance(robot, str) else "config"
+    robot_path = "robot" if isinstance(robot, str) else "robot.config"
+    if "\x00" in robot_source:
+        raise loc.error(
+            f"{robot_source!r} is neither a robot's name nor a file path (it contains a NUL "
+            "character)",
+            robot_where, robot_key, robot_path,
+        )  # fmt: skip
     if robot_source.endswith((".yaml", ".yml")):
-        robot_source = str((base / robot_source).resolve())
+        try:
+            robot_source = str(_file(robot_source, base))
+        except InputError as error:
+            raise loc.error(str(error), robot_where, robot_key, robot_path) from None
     return TaskSpec(
         path=path,
         name=data["name"] or path.stem,

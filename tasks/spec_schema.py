@@ -28,8 +28,13 @@ from tasks.schema import (
 __all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "STAGE", "TASK_SCHEMA"]
 
 NAME = r"[a-z][a-z0-9_-]*"
-_POSITIVE = Number(minimum=0.0, exclusive_minimum=True)
-_NON_NEGATIVE = Number(minimum=0.0)
+# Bounds that keep a typo from reaching the planners (a 1e300 m box, 10**30 samples would hang or
+# exhaust memory later): lengths within 100 m, counts up to 1000, times up to 1e6 s.
+_MAX_LENGTH = 100.0
+_POSITIVE = Number(minimum=0.0, exclusive_minimum=True, maximum=_MAX_LENGTH)
+_NON_NEGATIVE = Number(minimum=0.0, maximum=_MAX_LENGTH)
+_COORDINATE = Number(minimum=-_MAX_LENGTH, maximum=_MAX_LENGTH)
+_COUNT = Integer(minimum=1, maximum=1000)
 _UNIT = Number(minimum=0.0, maximum=1.0)
 
 #: Named colours for ``objects[].color`` (RGBA in [0, 1]).
@@ -86,9 +91,11 @@ _SHAPE = Tagged(
 
 _POSE = Fields(
     {
-        "xyz": Field(Vector(3), "position of the object's frame in the world", unit="m"),
+        "xyz": Field(
+            Vector(3, _COORDINATE), "position of the object's frame in the world", unit="m"
+        ),
         "rpy": Field(
-            Vector(3),
+            Vector(3, _COORDINATE),
             "roll, pitch, yaw about the world's x, y, z (applied in that order)",
             default=[0.0, 0.0, 0.0],
             unit="rad",
@@ -98,7 +105,9 @@ _POSE = Fields(
             "a support (or stackable object) this object stands on, upright: its height is "
             "computed",
         ),
-        "xy": Field(Vector(2), "with `on`: the position in the world's x and y", unit="m"),
+        "xy": Field(
+            Vector(2, _COORDINATE), "with `on`: the position in the world's x and y", unit="m"
+        ),
         "yaw": Field(
             Number(), "with `on`: the rotation about the world's z axis", default=0.0, unit="rad"
         ),
@@ -111,10 +120,17 @@ _POSE = Fields(
 _LIQUID = Fields(
     {
         "particles": Field(
-            Integer(minimum=1), "number of liquid spheres (physics replay)", default=30
+            Integer(minimum=1, maximum=10_000),
+            "number of liquid spheres (physics replay)",
+            default=30,
         ),
         "radius": Field(_POSITIVE, "radius of each sphere", default=0.006, unit="m"),
-        "density": Field(_POSITIVE, "density of the liquid", default=1000.0, unit="kg/m^3"),
+        "density": Field(
+            Number(minimum=0.0, exclusive_minimum=True, maximum=1e5),
+            "density of the liquid",
+            default=1000.0,
+            unit="kg/m^3",
+        ),
     },
     name="liquid",
 )
@@ -155,17 +171,20 @@ _REGION = Fields(
             String(pattern=NAME), "the support object the region lies on", required=True
         ),
         "center": Field(
-            Vector(2), "centre of the region in the world's x, y", required=True, unit="m"
+            Vector(2, _COORDINATE),
+            "centre of the region in the world's x, y",
+            required=True,
+            unit="m",
         ),
         "size": Field(
             Vector(2, _POSITIVE), "extent along the world's x and y", required=True, unit="m"
         ),
         "yaw": Field(
-            Vector(2),
+            Vector(2, _COORDINATE),
             "allowed yaw range [min, max] of a placed object about the world's z",
             unit="rad",
         ),
-        "samples": Field(Integer(minimum=1), "place positions drawn in the region", default=4),
+        "samples": Field(_COUNT, "place positions drawn in the region", default=4),
     },
     name="region",
 )
@@ -173,10 +192,13 @@ _REGION = Fields(
 _GRASP_FRAME = Fields(
     {
         "xyz": Field(
-            Vector(3), "the tool frame's origin in the object's frame", required=True, unit="m"
+            Vector(3, _COORDINATE),
+            "the tool frame's origin in the object's frame",
+            required=True,
+            unit="m",
         ),
         "rpy": Field(
-            Vector(3),
+            Vector(3, _COORDINATE),
             "the tool frame's orientation in the object's frame",
             default=[0.0, 0.0, 0.0],
             unit="rad",
@@ -223,10 +245,8 @@ _MOTION = Fields(
 
 _PICK = Fields(
     {
-        "grasps": Field(
-            Integer(minimum=1), "grasps taken from the database per object, best first", default=8
-        ),
-        "ik_solutions": Field(Integer(minimum=1), "IK solutions per grasp", default=2),
+        "grasps": Field(_COUNT, "grasps taken from the database per object, best first", default=8),
+        "ik_solutions": Field(_COUNT, "IK solutions per grasp", default=2),
         "approach": Field(
             Vector(2, _NON_NEGATIVE),
             "[min, max] approach distance along the tool axis",
@@ -239,20 +259,16 @@ _PICK = Fields(
             default=[0.05, 0.1],
             unit="m",
         ),
-        "trials": Field(
-            Integer(minimum=1), "pybullet trials per grasp candidate (database)", default=3
-        ),
+        "trials": Field(_COUNT, "pybullet trials per grasp candidate (database)", default=3),
     },
     name="pick",
 )
 
 _PLACE = Fields(
     {
-        "ik_solutions": Field(Integer(minimum=1), "IK solutions per place pose", default=2),
-        "yaws": Field(Integer(minimum=1), "yaws tried per place position (default: by shape)"),
-        "samples": Field(
-            Integer(minimum=1), "place positions drawn on a support without a region", default=4
-        ),
+        "ik_solutions": Field(_COUNT, "IK solutions per place pose", default=2),
+        "yaws": Field(_COUNT, "yaws tried per place position (default: by shape)"),
+        "samples": Field(_COUNT, "place positions drawn on a support without a region", default=4),
         "lower": Field(
             Vector(2, _NON_NEGATIVE),
             "[min, max] lowering distance, straight down",
@@ -288,11 +304,11 @@ _POUR = Fields(
             unit="m",
         ),
         "yaws": Field(
-            Integer(minimum=1),
+            _COUNT,
             "yaws of the held container about the vertical tried at the pour pose",
             default=8,
         ),
-        "ik_solutions": Field(Integer(minimum=1), "IK solutions per pour pose", default=2),
+        "ik_solutions": Field(_COUNT, "IK solutions per pour pose", default=2),
     },
     name="pour",
 )
@@ -324,9 +340,9 @@ _SYMBOLIC = Fields(
 
 _PLANNING = Fields(
     {
-        "solutions": Field(Integer(minimum=1), "complete solutions to find", default=1),
+        "solutions": Field(_COUNT, "complete solutions to find", default=1),
         "timeout": Field(
-            _POSITIVE,
+            Number(minimum=0.0, exclusive_minimum=True, maximum=1e6),
             "planning budget (compiling and grasp trials are not counted)",
             default=60.0,
             unit="s",
