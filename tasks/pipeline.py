@@ -542,7 +542,10 @@ def build_task(
     records = []
     for k, step in enumerate(plan.steps, start=1):
         args = step.args
-        if step.name in ("pick", "unstack"):
+        template = spec.template(step.name, args, k)
+        if template is not None:  # the user's own stages for this kind of action
+            stage = _serial(f"{k} {step.name} {' '.join(args)}", builder.tree(template, start))
+        elif step.name in ("pick", "unstack"):
             stage = builder.pick(k, args[0], args[1])
         elif step.name in ("place", "stack"):
             stage = builder.place(k, args[0], args[1], stack=step.name == "stack")

@@ -45,6 +45,7 @@ __all__ = [
     "Node",
     "Number",
     "OneOf",
+    "Raw",
     "String",
     "Tagged",
     "Vector",
@@ -523,6 +524,28 @@ class Tagged(Node):
         return f"mapping ({self.name}, by `{self.tag}`)" if self.name else "mapping"
 
 
+@dataclass(frozen=True)
+class Raw(Node):
+    """Any YAML value, checked later by its user (a stage template, validated once its
+    placeholders are filled)."""
+
+    description: str = ""
+    unit: str = ""
+    kind: str = "mapping"
+
+    def check(self, value: Any, ctx: _Context, key_path: str, line: int) -> Any:
+        return value
+
+    def yaml_kind(self) -> str:
+        return self.kind
+
+    def json(self) -> dict[str, Any]:
+        return {}
+
+    def type_text(self) -> str:
+        return "stage (with placeholders)"
+
+
 @dataclass(frozen=True, eq=False)
 class Lazy(Node):
     """A node defined later (a recursive schema: a container stage's children are stages).
@@ -557,10 +580,11 @@ def _join(key_path: str, key: Any) -> str:
     return f"{key_path or '$'}[{key!r}]"
 
 
-def validate(node: Node, data: Any, path: str | Path) -> Any:
+def validate(node: Node, data: Any, path: str | Path, *, key_path: str = "") -> Any:
     """Check ``data`` (read from the YAML file ``path`` with line numbers) against ``node``;
-    returns it with defaults filled in. Raises InputError naming file, line and key path."""
-    return node.check(data, _Context(Path(path)), "", getattr(data, "line", 0))
+    returns it with defaults filled in. Raises InputError naming file, line and key path
+    (``key_path`` is where ``data`` sits in the file)."""
+    return node.check(data, _Context(Path(path)), key_path, getattr(data, "line", 0))
 
 
 def json_schema(

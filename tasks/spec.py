@@ -40,7 +40,14 @@ from tamp.core.transforms import make_pose, rotation_about, rotation_from_rpy
 from tamp.core.yaml_io import LineDict, load_yaml
 from tamp.errors import InputError
 from tasks.schema import json_schema, markdown_reference, nearest, validate
-from tasks.spec_schema import COLORS, GOAL_PREDICATES, NAME, STAGE, TASK_SCHEMA
+from tasks.spec_schema import (
+    COLORS,
+    GOAL_PREDICATES,
+    NAME,
+    STAGE,
+    TASK_SCHEMA,
+    TEMPLATE_PLACEHOLDERS,
+)
 
 __all__ = [
     "GOAL_PREDICATES",
@@ -206,6 +213,24 @@ class TaskSpec:
     data: Mapping[str, Any] = field(repr=False)
     #: the explicit stage tree (validated plain data), or None: the goal's actions are planned
     stages: Mapping[str, Any] | None = None
+    #: per-action stage templates (action kind -> raw stage data with placeholders)
+    templates: Mapping[str, Any] = field(default_factory=dict)
+
+    def template(self, kind: str, args: tuple[str, ...], index: int) -> Mapping[str, Any] | None:
+        """The stage tree of action ``kind(args)`` (number ``index`` in the plan) from the
+        spec's template for that kind, placeholders filled and every key and reference
+        checked (InputError with the template's line); None without a template."""
+        raw = self.templates.get(kind)
+        if raw is None:
+            return None
+        names = TEMPLATE_PLACEHOLDERS[kind]
+        values = {"k": str(index), **dict(zip(names, args, strict=True))}
+        key_path = f"templates.{kind}"
+        filled = _fill(raw, values, _Loc(self.path), self.data["templates"], kind, key_path)
+        node = validate(STAGE, filled, self.path, key_path=key_path)
+        kinds = _kinds(self.objects, list(self.regions))
+        _check_stage_tree(_Loc(self.path), node, key_path, kinds, _stage_names(node))
+        return node
 
     def object(self, name: str) -> ObjectSpec:
         for obj in self.objects:
@@ -221,10 +246,9 @@ class TaskSpec:
         """The :class:`~tamp.core.robot_model.RobotModel` (loaded once)."""
         from tamp.core.robot_model import load_robot
 
-        try:
-            return load_robot(self.robot_source)
-        except InputError as error:
-            raise InputError(f"{self.path.name} (robot): {error}") from None
+        line = self.data.lines.get("robot", 0) if hasattr(self.data, "lines") else 0
+        where = f"{self.path.name}:{line} (robot)" if line else f"{self.path.name} (robot)"
+        return load_robot(self.robot_source, where=where)
 
     def scene(self) -> Scene:
         """The start scene: every object in the world frame."""
@@ -579,6 +603,11 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
 
     if data["stages"] is not None:
         _check_stage_tree(loc, data["stages"], "stages", kinds, _stage_names(data["stages"]))
+    for kind, raw_template in data["templates"].items():
+        # the keys and types now, with sample names; the references once the plan fills them
+        sample = {"k": "1", **{n: "x" for n in TEMPLATE_PLACEHOLDERS[kind]}}
+        filled = _fill(raw_template, sample, loc, data["templates"], kind, f"templates.{kind}")
+        validate(STAGE, filled, path, key_path=f"templates.{kind}")
     planning = data["planning"]
     from tamp.motion.planning import PLANNERS
 
@@ -619,6 +648,7 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
         planning=planning,
         data=data,
         stages=data["stages"],
+        templates=data["templates"],
     )
 
 
@@ -630,6 +660,35 @@ _KIND_TEXT = {
 
 
 _CONTAINERS = ("serial", "alternatives", "fallbacks")
+_PLACEHOLDER = re.compile(r"\{([a-z_]+)\}")
+
+
+def _fill(
+    value: Any, values: Mapping[str, str], loc: _Loc, parent: Any, key: Any, key_path: str
+) -> Any:
+    """``value`` with every ``{name}`` in its strings replaced by ``values[name]``; mappings
+    keep their lines. An unknown placeholder is an InputError at its key."""
+    if isinstance(value, str):
+
+        def sub(m: re.Match[str]) -> str:
+            if m.group(1) not in values:
+                known = ", ".join(f"{{{n}}}" for n in values)
+                raise loc.error(
+                    f"unknown placeholder {m.group(0)}; known: {known}", parent, key, key_path
+                )
+            return values[m.group(1)]
+
+        return _PLACEHOLDER.sub(sub, value)
+    if isinstance(value, dict):
+        out = LineDict()
+        out.line = getattr(value, "line", 0)
+        out.lines = dict(getattr(value, "lines", {}))
+        for k, v in value.items():
+            out[k] = _fill(v, values, loc, value, k, f"{key_path}.{k}")
+        return out
+    if isinstance(value, list):
+        return [_fill(v, values, loc, parent, key, f"{key_path}[{i}]") for i, v in enumerate(value)]
+    return value
 
 
 def _stage_names(node: Mapping[str, Any]) -> list[str]:

@@ -20,12 +20,13 @@ from tasks.schema import (
     MapOf,
     Number,
     OneOf,
+    Raw,
     String,
     Tagged,
     Vector,
 )
 
-__all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "STAGE", "TASK_SCHEMA"]
+__all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "STAGE", "TASK_SCHEMA", "TEMPLATE_PLACEHOLDERS"]
 
 NAME = r"[a-z][a-z0-9_-]*"
 # Bounds that keep a typo from reaching the planners (a 1e300 m box, 10**30 samples would hang or
@@ -447,6 +448,15 @@ STAGE = Tagged(
 )
 
 
+#: Per action kind, its placeholders in a template and the action argument each stands for.
+TEMPLATE_PLACEHOLDERS: dict[str, tuple[str, ...]] = {
+    "pick": ("object", "support"),
+    "unstack": ("object", "support"),
+    "place": ("object", "place"),
+    "stack": ("object", "place"),
+    "pour": ("object", "target"),
+}
+
 #: The task spec's schema: the validation, ``docs/task_spec.md`` and the JSON Schema.
 TASK_SCHEMA = Fields(
     {
@@ -488,6 +498,12 @@ TASK_SCHEMA = Fields(
             "`on(bottle, right_region)`, `not on(a, b)` (required without `stages`)",
         ),
         "planning": Field(_PLANNING, "planning options", default={}),
+        "templates": Field(
+            MapOf(Raw(), key=String(enum=tuple(TEMPLATE_PLACEHOLDERS))),
+            "per-action stage templates: the stage tree an action of that kind expands into, "
+            "with placeholders such as {object} (see docs/task_spec.md)",
+            default={},
+        ),
         "stages": Field(
             STAGE,
             "an explicit stage tree (MTC's way) planned instead of the goal's actions; the goal, "

@@ -147,3 +147,16 @@ def test_an_explicit_stage_tree_plans_and_passes_the_check(tmp_path, helpers, gr
     assert run.symbolic is None and () == run.actions
     assert [True, True] == run.goal_holds()
     assert report, report.violations
+
+
+def test_per_action_templates_expand_the_goals_actions(tmp_path, helpers, grasp_db):
+    """pick_place_templates.yaml: the symbolic plan's actions expand into the user's templates
+    (their stage names filled in), and the solutions pass the dense check."""
+    spec = load_task_spec(helpers.spec_copy(tmp_path, "pick_place_templates", grasp_db=grasp_db))
+    run = run_pipeline(spec, timeout=300.0)
+    names = [c.name for a in run.actions for c in a.stage.children]
+    report = check_solution_file(run.write(tmp_path / "templates.json"))
+
+    assert 2 == len(run.result.solutions), run.explanation()
+    assert ["pick bottle off table", "put bottle on right_region"] == names
+    assert report, report.violations

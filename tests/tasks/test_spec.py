@@ -175,3 +175,27 @@ def test_stage_tree_references_are_checked():
     assert "(stages.children[4].on): no object or region 'rihgt'; did you mean 'right'?" in where
     assert "(stages.children[4].monitored): no stage named 'pik'" in monitored
     assert "missing key 'goal'" in neither
+
+
+def test_template_errors_are_located():
+    """An unknown placeholder, an unknown key in a template, a reference that is wrong once
+    the plan fills it in: each one error at the template's line."""
+    base = GOOD + (
+        "templates:\n"
+        "  pick:\n"
+        "    type: serial\n"
+        "    name: take {object}\n"
+        "    children:\n"
+        "      - {type: connect, name: go}\n"
+        "      - {type: pick, name: grab, object: '{object}'}\n"
+    )
+    placeholder = _error(base.replace("take {object}", "take {thing}"))
+    key = _error(base.replace("name: grab,", "nmae: grab,"))
+    spec = load_task_spec(
+        "task.yaml", text=base.replace("object: '{object}'", "object: '{support}'")
+    )
+
+    assert "unknown placeholder {thing}; known: {k}, {object}, {support}" in placeholder
+    assert "(templates.pick.children[1].nmae): unknown key 'nmae'; did you mean 'name'?" in key
+    with pytest.raises(InputError, match=r"templates.pick.children\[1\].object\): 'table' is not"):
+        spec.template("pick", ("bottle", "table"), 1)
