@@ -1,6 +1,7 @@
 """``tamp bench tasks [--tasks a,b] [--repeat N] [--json]``: the task specs planned end to end.
 
-For each task of ``tasks/specs/`` (``pick_place`` and ``pick_pour_place`` by default):
+For each task of ``tasks/specs/`` (``pick_place``, ``pick_pour_place`` and ``blocks_sussman`` by
+default):
 
 - ``first_solution_s``: ``Task.plan``'s wall-clock time to the first complete solution
   (the median of ``--repeat`` runs, each with its own seed 0, 1, ...);
@@ -32,7 +33,7 @@ from typing import Any
 __all__ = ["main", "measure_task"]
 
 SPECS_DIR = Path(__file__).resolve().parent / "specs"
-DEFAULT_TASKS = ("pick_place", "pick_pour_place")
+DEFAULT_TASKS = ("pick_place", "pick_pour_place", "blocks_sussman")
 
 
 def _stage_times(run: Any) -> dict[str, float]:

@@ -381,7 +381,16 @@ class _Builder:
             if region.yaw is not None:
                 options["yaw_range"] = region.yaw
         elif not stack:
-            options["region"] = _footprint(self.spec.object(support), EDGE_MARGIN)
+            x0, x1, y0, y1 = _footprint(self.spec.object(support), EDGE_MARGIN)
+            if o["area"] is not None:  # the user's reachable part of the support
+                a = o["area"]
+                x0, x1, y0, y1 = max(x0, a[0]), min(x1, a[1]), max(y0, a[2]), min(y1, a[3])
+                if x0 > x1 or y0 > y1:
+                    raise InputError(
+                        f"planning.actions.place.area {list(a)} does not meet the top of "
+                        f"{support!r}"
+                    )
+            options["region"] = (x0, x1, y0, y1)
             options["samples"] = o["samples"]
         # (stacking: no region, the place goes over the centre of the object below as it is)
         generator = GeneratePlacePose("generate place pose", held_by, **options)
@@ -639,9 +648,13 @@ def object_grasps(
         g = spec.grasps.get(obj.name)
         found: list[Any] = list(annotated)
         if g is None or g.use == "before":
+            approach = None
+            if pick["from_above"]:  # straight down in the world, in the object's frame
+                approach = tuple(obj.X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0]))
             result = best_grasps(
                 GraspObject(obj.shape, mass=obj.mass, friction=obj.friction),
                 pick["grasps"],
+                approach_O=approach,
                 name=obj.name,
                 database=database,
                 trial_settings=TrialSettings(trials=pick["trials"]),

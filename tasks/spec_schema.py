@@ -260,6 +260,11 @@ _PICK = Fields(
             default=[0.05, 0.1],
             unit="m",
         ),
+        "from_above": Field(
+            Bool(),
+            "only grasps that approach within 30 deg of straight down (small objects placed low)",
+            default=False,
+        ),
         "trials": Field(_COUNT, "pybullet trials per grasp candidate (database)", default=3),
     },
     name="pick",
@@ -270,6 +275,12 @@ _PLACE = Fields(
         "ik_solutions": Field(_COUNT, "IK solutions per place pose", default=2),
         "yaws": Field(_COUNT, "yaws tried per place position (default: by shape)"),
         "samples": Field(_COUNT, "place positions drawn on a support without a region", default=4),
+        "area": Field(
+            Vector(4, _COORDINATE),
+            "[x_min, x_max, y_min, y_max] (world) that places on a support without a region are "
+            "drawn in, with the support's top (default: the whole top, 5 cm from its edges)",
+            unit="m",
+        ),
         "lower": Field(
             Vector(2, _NON_NEGATIVE),
             "[min, max] lowering distance, straight down",

@@ -160,3 +160,20 @@ def test_per_action_templates_expand_the_goals_actions(tmp_path, helpers, grasp_
     assert 2 == len(run.result.solutions), run.explanation()
     assert ["pick bottle off table", "put bottle on right_region"] == names
     assert report, report.violations
+
+
+def test_the_sussman_anomaly_is_planned_and_stacked(tmp_path, helpers, grasp_db):
+    """blocks_sussman.yaml: C off A first, then B onto C and A onto B; the final scene has A
+    on B on C (each 5 cm block resting on the one below), and the solution checks densely."""
+    from tasks.facts import scene_facts
+
+    spec = load_task_spec(helpers.spec_copy(tmp_path, "blocks_sussman", grasp_db=grasp_db))
+    run = run_pipeline(spec, timeout=300.0)
+    report = check_solution_file(run.write(tmp_path / "sussman.json"))
+
+    assert run.result, run.explanation()
+    plan = [a.label for a in run.actions]
+    assert plan[0] == "unstack(c, a)" and plan[-1] == "stack(a, b)"
+    final = scene_facts(spec, run.result.solutions[0].end.state.scene)
+    assert final.holds("on", "a", "b") and final.holds("on", "b", "c")
+    assert report, report.violations
