@@ -97,6 +97,12 @@ UNSUPPORTED_REQUIREMENTS = frozenset(
     }
 )
 
+#: How deep formulas and effects may nest (``(and (or (not ...)))``, an atom counts too): far
+#: deeper than any real domain, and shallow enough that the recursive passes over a formula stay
+#: well inside Python's recursion limit of 1000 frames (printing one, ``Formula.__str__``, takes
+#: about 4 frames a level), whatever the depth of the caller. Deeper is a :class:`ParseError`.
+MAX_NESTING = 100
+
 _NUMERIC_HEADS = frozenset({"<", ">", "<=", ">=", "+", "-", "*", "/"})
 _NUMERIC_EFFECTS = frozenset({"decrease", "assign", "scale-up", "scale-down"})
 _QUANTIFIERS = ("exists", "forall")
@@ -121,6 +127,7 @@ class PddlBuilder:
         self.objects: dict[str, tuple[str, ...]] = {}
         self.requirements: list[str] = []
         self._fits: dict[tuple[str, tuple[str, ...]], bool] = {}
+        self._depth = 0  # how deep parse_formula and parse_effect are nested now
 
     # -- places and errors ---------------------------------------------------------------------
 
@@ -442,8 +449,29 @@ class PddlBuilder:
             variables.append(TypedName(var, types))
         return tuple(variables), inner
 
+    def _enter(self, offset: int, what: str) -> None:
+        """Count one more level of nesting; a :class:`ParseError` at ``offset`` past
+        :data:`MAX_NESTING` (the parsers recurse, and Python's stack is not deep)."""
+        if self._depth >= MAX_NESTING:
+            raise ParseError(
+                f"{what} nested at most {MAX_NESTING} deep",
+                found="a deeper one",
+                where=self.where(offset),
+            )
+        self._depth += 1
+
     def parse_formula(self, node: SNode, offset: int, scope: dict[str, tuple[str, ...]]) -> Formula:
-        """A goal description: atoms, ``and or not imply exists forall =``."""
+        """A goal description: atoms, ``and or not imply exists forall =``; nested at most
+        :data:`MAX_NESTING` deep."""
+        self._enter(offset, "formulas")
+        try:
+            return self._parse_formula(node, offset, scope)
+        finally:
+            self._depth -= 1
+
+    def _parse_formula(
+        self, node: SNode, offset: int, scope: dict[str, tuple[str, ...]]
+    ) -> Formula:
         formula_list = self.expect_list(node, offset, "a formula in parentheses")
         if not formula_list:
             return And(())
@@ -456,11 +484,10 @@ class PddlBuilder:
             )
         n = len(formula_list)
         if head in ("and", "or"):
-            parts = tuple(
-                self.parse_formula(formula_list[i], formula_list.offsets[i], scope)
-                for i in range(1, n)
-            )
-            return And(parts) if head == "and" else Or(parts)
+            parts = []
+            for i in range(1, n):  # a loop, not a generator: one stack frame less per level
+                parts.append(self.parse_formula(formula_list[i], formula_list.offsets[i], scope))
+            return And(tuple(parts)) if head == "and" else Or(tuple(parts))
         if head == "not":
             if n != 2:
                 raise ParseError(
@@ -496,7 +523,17 @@ class PddlBuilder:
     def parse_effect(
         self, node: SNode, offset: int, scope: dict[str, tuple[str, ...]]
     ) -> tuple[EffectItem, ...]:
-        """An effect: atoms, ``(not atom)``, ``and``, ``when``, ``forall``, ``increase``."""
+        """An effect: atoms, ``(not atom)``, ``and``, ``when``, ``forall``, ``increase``;
+        nested at most :data:`MAX_NESTING` deep."""
+        self._enter(offset, "effects")
+        try:
+            return self._parse_effect(node, offset, scope)
+        finally:
+            self._depth -= 1
+
+    def _parse_effect(
+        self, node: SNode, offset: int, scope: dict[str, tuple[str, ...]]
+    ) -> tuple[EffectItem, ...]:
         effect = self.expect_list(node, offset, "an effect in parentheses")
         if not effect:
             return ()
@@ -717,9 +754,15 @@ def _define_header(builder: PddlBuilder, exprs: SList, kind: str) -> tuple[SList
     return top, name
 
 
+def _source(text: str, file: str | None) -> Source:
+    """The source of a PDDL text, without the UTF-8 byte-order mark some editors put first (so
+    columns on line 1 count as the editor shows them)."""
+    return Source(text.removeprefix("\ufeff"), file)
+
+
 def parse_domain(text: str, *, file: str | None = None) -> Domain:
     """Parse a PDDL domain from ``text`` (``file`` names it in error messages)."""
-    source = Source(text, file)
+    source = _source(text, file)
     builder = PddlBuilder(source)
     top, name = _define_header(builder, read_sexprs(source), "domain")
     requirements: tuple[str, ...] = ()
@@ -732,9 +775,9 @@ def parse_domain(text: str, *, file: str | None = None) -> Domain:
     for index in range(2, len(top)):
         section = builder.expect_list(top[index], top.offsets[index], "a domain section")
         key = section[0] if section else None
-        if key in _UNSUPPORTED_SECTIONS:
+        if isinstance(key, str) and key in _UNSUPPORTED_SECTIONS:
             raise UnsupportedFeatureError(
-                _UNSUPPORTED_SECTIONS[str(key)], where=source.location(section.start)
+                _UNSUPPORTED_SECTIONS[key], where=source.location(section.start)
             )
         if key not in _DOMAIN_SECTIONS:
             raise ParseError(
@@ -800,7 +843,7 @@ _PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", "
 
 def parse_problem(text: str, domain: Domain, *, file: str | None = None) -> Problem:
     """Parse a PDDL problem of ``domain`` from ``text`` (``file`` names it in errors)."""
-    source = Source(text, file)
+    source = _source(text, file)
     builder = domain_builder(domain, source)
     top, name = _define_header(builder, read_sexprs(source), "problem")
     domain_name = domain.name

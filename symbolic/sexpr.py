@@ -1,9 +1,10 @@
 """S-expression reader for PDDL text, keeping the position of every item for error messages.
 
 PDDL is case-insensitive: symbols are lower-cased as they are read. Comments run from ``;`` to
-the end of the line. A list is an :class:`SList` (a ``list`` of symbols and lists) that remembers
-the offset of itself and of each child in the :class:`Source` text; :meth:`Source.location` turns
-an offset into a file, line and column.
+the end of the line; a line ends at LF, CR LF or a lone CR (as in old Mac files). A list is an
+:class:`SList` (a ``list`` of symbols and lists) that remembers the offset of itself and of each
+child in the :class:`Source` text; :meth:`Source.location` turns an offset into a file, line and
+column.
 """
 
 from __future__ import annotations
@@ -18,7 +19,9 @@ __all__ = ["SList", "SNode", "Source", "read_sexprs"]
 
 # A '?' always starts a new token, so "(aircraft?a)" reads as (aircraft ?a), as in Fast Downward.
 _TOKEN = re.compile(r"[()]|\?[^\s();?]*|[^\s();?]+")
-_COMMENT = re.compile(r";[^\n]*")
+_COMMENT = re.compile(r";[^\r\n]*")
+#: A line end: LF, CR LF, or a lone CR.
+_LINE_END = re.compile(r"\r\n?|\n")
 
 
 @dataclass
@@ -47,7 +50,7 @@ class Source:
             offset = starts[position] if position < len(starts) else len(self.text)
         if self._line_starts is None:
             starts = [0]
-            starts.extend(m.end() for m in re.finditer("\n", self.text))
+            starts.extend(m.end() for m in _LINE_END.finditer(self.text))
             self._line_starts = starts
         line = bisect.bisect_right(self._line_starts, offset) - 1
         return SourceLocation(self.file, line + 1, offset - self._line_starts[line] + 1)

@@ -29,9 +29,12 @@ __all__ = [
     "RobotConfig",
     "ToolFrameConfig",
     "builtin_robot_path",
+    "is_dir",
+    "is_file",
     "load_robot_config",
     "resolve_path",
     "robot_config_path",
+    "usable_path",
 ]
 
 _ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
@@ -110,7 +113,7 @@ def builtin_robot_path(name: str, *, where: str | None = None) -> Path:
     ``task.yaml:5 (robot)``) names the file, line and key that asked for the robot.
     """
     path = _ROBOTS_DIR / f"{name}.yaml"
-    if not path.is_file():
+    if not is_file(path):
         known = sorted(p.stem for p in _ROBOTS_DIR.glob("*.yaml") if "_" not in p.stem)
         raise InputError(
             f"unknown built-in robot {name!r}; built in: {', '.join(known)} "
@@ -128,28 +131,62 @@ def robot_config_path(path_or_name: str | Path, *, where: str | None = None) -> 
     file, line and key that asked for it.
     """
     text = str(path_or_name)
-    candidate = Path(text).expanduser()
-    if "/" in text or "\\" in text or candidate.suffix:
-        try:
-            path = candidate.resolve()
-        except (OSError, ValueError) as error:  # a NUL byte, a loop of symbolic links
-            raise InputError(
-                f"not a usable robot config path {text!r}: {error}", where=where
-            ) from None
-        if not path.is_file():
+    if "/" in text or "\\" in text or Path(text).suffix:
+        path = usable_path(text, None, what="robot config path", where=where)
+        if not is_file(path):
             raise InputError(f"robot config file not found: {path}", where=where)
         return path
     return builtin_robot_path(text, where=where)
 
 
-def resolve_path(text: str, base: Path) -> Path:
-    """Resolve a config path: ``pybullet_data:REL``, absolute, or relative to ``base``."""
+def resolve_path(text: str, base: Path, *, where: str | None = None) -> Path:
+    """Resolve a config path: ``pybullet_data:REL``, absolute, or relative to ``base``.
+
+    Raises InputError, at ``where`` (``panda.yaml:3 (urdf)``), for a path that names no place:
+    ``~user/...`` for an unknown user, or one with a NUL character.
+    """
     if text.startswith("pybullet_data:"):
         import pybullet_data  # local import: only needed for the built-in robots
 
         return Path(pybullet_data.getDataPath()) / text.split(":", 1)[1]
-    path = Path(text).expanduser()
-    return path if path.is_absolute() else (base / path).resolve()
+    return usable_path(text, base, what="path", where=where)
+
+
+def usable_path(
+    text: str, base: Path | None = None, *, what: str = "path", where: str | None = None
+) -> Path:
+    """``text`` with ``~`` expanded; a relative path is made absolute against ``base`` (or the
+    working folder) and resolved. InputError (``not a usable {what} ...``) when the system
+    cannot do that."""
+    if "\0" in text:  # no system call takes it (resolve would raise ValueError)
+        raise InputError(f"not a usable {what} {text!r}: it has a NUL character", where=where)
+    try:
+        # expanduser: RuntimeError for ~nosuchuser; resolve: OSError (RuntimeError before
+        # Python 3.13) for a loop of symbolic links
+        path = Path(text).expanduser()
+        if base is None:
+            return path.resolve()
+        return path if path.is_absolute() else (base / path).resolve()
+    except (OSError, RuntimeError, ValueError) as error:
+        raise InputError(f"not a usable {what} {text!r}: {error}", where=where) from None
+
+
+def is_file(path: Path) -> bool:
+    """``path.is_file()``, but False (not an exception) for a path the system cannot look up:
+    a name too long for the file system (ENAMETOOLONG), a NUL character, no permission."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
+def is_dir(path: Path) -> bool:
+    """``path.is_dir()``, but False (not an exception) for a path the system cannot look up
+    (as :func:`is_file`)."""
+    try:
+        return path.is_dir()
+    except (OSError, ValueError):
+        return False
 
 
 # --------------------------------------------------------------------------------------------
@@ -160,8 +197,12 @@ class _Reader:
     def __init__(self, path: Path) -> None:
         self.path = path
 
+    def at(self, mapping: Any, key: Any, key_path: str) -> str:
+        """The place of ``key`` in ``mapping``: ``file:line (key.path)``."""
+        return where(self.path, mapping, key, key_path)
+
     def fail(self, mapping: Any, key: Any, key_path: str, message: str) -> InputError:
-        return InputError(message, where=where(self.path, mapping, key, key_path))
+        return InputError(message, where=self.at(mapping, key, key_path))
 
     def mapping(self, parent: Any, key: str, key_path: str, *, required: bool = True) -> LineDict:
         if key not in parent:
@@ -254,10 +295,17 @@ _EE_KEYS = {
 
 
 def _unit(values: tuple[float, ...], reader: _Reader, parent: Any, key: str, kp: str) -> tuple:
-    norm = math.sqrt(sum(v * v for v in values))
-    if norm < 1e-9:
-        raise reader.fail(parent, key, kp, "expected a non-zero direction")
-    return tuple(v / norm for v in values)
+    """``values`` (finite) scaled to length 1; InputError for a zero (or nearly zero) vector.
+
+    The vector is first divided by its largest component, so that the norm of a huge vector
+    (1e300, 1e300, 0) does not overflow nor a tiny one underflow.
+    """
+    largest = max(abs(v) for v in values)
+    scaled = [v / largest for v in values] if largest > 0 else list(values)
+    length = math.hypot(*scaled)  # between 1 and sqrt(3), unless the vector is zero
+    if largest * length < 1e-9:  # the true norm (an overflow to inf is harmless here)
+        raise reader.fail(parent, key, kp, f"expected a non-zero direction, got {list(values)}")
+    return tuple(v / length for v in scaled)
 
 
 def _read_end_effector(reader: _Reader, name: str, data: LineDict, kp: str) -> EndEffectorConfig:
@@ -366,14 +414,18 @@ def load_robot_config(path_or_name: str | Path, *, where: str | None = None) -> 
     base = path.parent
     name = reader.string(data, "name", "name")
 
-    urdf = resolve_path(reader.string(data, "urdf", "urdf"), base)
-    if not urdf.is_file():
+    urdf = resolve_path(
+        reader.string(data, "urdf", "urdf"), base, where=reader.at(data, "urdf", "urdf")
+    )
+    if not is_file(urdf):
         raise reader.fail(data, "urdf", "urdf", f"URDF file not found: {urdf}")
     package_dirs = []
     if "package_dirs" in data:
         for entry in reader.strings(data, "package_dirs", "package_dirs"):
-            folder = resolve_path(entry, base)
-            if not folder.is_dir():
+            folder = resolve_path(
+                entry, base, where=reader.at(data, "package_dirs", "package_dirs")
+            )
+            if not is_dir(folder):
                 raise reader.fail(
                     data, "package_dirs", "package_dirs", f"folder not found: {folder}"
                 )
@@ -438,10 +490,11 @@ def load_robot_config(path_or_name: str | Path, *, where: str | None = None) -> 
     disabled: list[DisabledPair] = []
     disabled_file = None
     if "disabled_collisions_file" in data:
+        key = "disabled_collisions_file"
         disabled_file = resolve_path(
-            reader.string(data, "disabled_collisions_file", "disabled_collisions_file"), base
+            reader.string(data, key, key), base, where=reader.at(data, key, key)
         )
-        if disabled_file.is_file():
+        if is_file(disabled_file):
             disabled.extend(read_disabled_pairs(disabled_file))
     if "disabled_collisions" in data:
         entries = data["disabled_collisions"] or []

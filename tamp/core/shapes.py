@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
+from tamp.core.robot_config import is_file, usable_path
 from tamp.errors import InputError
 
 if TYPE_CHECKING:
@@ -117,7 +118,7 @@ class Mesh:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "scale", _mesh_scale(self.scale, f"mesh {self.path}"))
-        object.__setattr__(self, "path", str(Path(self.path).expanduser().resolve()))
+        object.__setattr__(self, "path", _mesh_path(self.path))
         self.vertices()  # fail now, with the file and the reason, not deep inside a checker
 
     def vertices(self) -> np.ndarray:
@@ -142,12 +143,20 @@ def _mesh_scale(scale: Any, what: str) -> tuple[float, float, float]:
     return x, y, z
 
 
+def _mesh_path(path: Any) -> str:
+    """The absolute path of a mesh file (``~`` expanded); InputError for a path that names no
+    place (a NUL character, ``~user`` of an unknown user)."""
+    if not isinstance(path, str | Path):
+        raise InputError(f"a mesh path must be a string, got {path!r}")
+    return str(usable_path(str(path), what="mesh path"))
+
+
 @functools.lru_cache(maxsize=256)
 def _load_mesh(path: str) -> tuple[np.ndarray, np.ndarray]:
     import trimesh
 
     file = Path(path)
-    if not file.is_file():
+    if not is_file(file):
         raise InputError(f"mesh file not found: {path}")
     if file.suffix.lower() not in (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".dae"):
         raise InputError(f"mesh {path}: unsupported format {file.suffix!r}; use OBJ or STL")

@@ -56,13 +56,29 @@ def _vector(values: Sequence[float] | np.ndarray, length: int, what: str) -> np.
     return array
 
 
+def _normalised(array: np.ndarray) -> tuple[np.ndarray, float]:
+    """``array`` (finite) scaled to unit length, and its length (``inf`` when that overflows).
+
+    The array is divided by its largest magnitude first, so that the norm of a huge vector
+    (1e300, 1e300, 0, 0) does not overflow to inf (and the unit vector become zero), nor that
+    of a tiny one underflow to 0. A zero array comes back as it is, with length 0.
+    """
+    largest = float(np.abs(array).max())
+    if largest == 0.0:
+        return array.copy(), 0.0
+    scaled = array / largest
+    length = float(np.linalg.norm(scaled))  # between 1 and sqrt(len(array))
+    return scaled / length, largest * length  # Python floats: an overflow gives inf, silently
+
+
 def rotation_from_quat_wxyz(quat_wxyz: Sequence[float] | np.ndarray) -> np.ndarray:
-    """3x3 rotation matrix of a unit quaternion ``(w, x, y, z)``; normalises; rejects zero."""
+    """3x3 rotation matrix of a quaternion ``(w, x, y, z)`` of any non-zero length (it is
+    normalised); InputError for a zero (norm below 1e-9) or non-finite quaternion."""
     q = _vector(quat_wxyz, 4, "quaternion (w, x, y, z)")
-    norm = float(np.linalg.norm(q))
+    unit, norm = _normalised(q)
     if norm < 1e-9:
         raise InputError("quaternion (w, x, y, z): zero quaternion is not a rotation")
-    w, x, y, z = q / norm
+    w, x, y, z = unit
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -144,10 +160,10 @@ def rotation_to_rpy(R: np.ndarray) -> np.ndarray:
 def rotation_about(axis: Sequence[float], angle: float) -> np.ndarray:
     """3x3 rotation by ``angle`` (rad) about ``axis`` (any non-zero length), Rodrigues."""
     a = _vector(axis, 3, "axis")
-    norm = float(np.linalg.norm(a))
+    unit, norm = _normalised(a)
     if norm < 1e-12:
         raise InputError("axis: a rotation axis must have non-zero length")
-    x, y, z = a / norm
+    x, y, z = unit
     c, s = math.cos(angle), math.sin(angle)
     C = 1.0 - c
     return np.array(

@@ -257,21 +257,9 @@ def _raised_in(error: BaseException) -> str | None:
 
 
 #: The crashes found by fuzzing in files these tests may not change (see KnownBug); each has a
-#: strict xfail reproducer in the test module of its reader.
-KNOWN_BUGS: tuple[KnownBug, ...] = (
-    # a path such as ~nosuchuser/x: Path.expanduser raises RuntimeError (robot name, urdf,
-    # package_dirs, disabled_collisions_file)
-    KnownBug(RuntimeError, "tamp/core/robot_config.py", "home directory"),
-    # a path with a NUL character: Path.resolve raises ValueError
-    KnownBug(ValueError, "tamp/core/robot_config.py", "null byte"),
-    # a file name longer than 255 bytes: Path.is_file raises OSError (ENAMETOOLONG)
-    KnownBug(OSError, "tamp/core/robot_config.py", "File name too long"),
-    KnownBug(OSError, "tamp/core/shapes.py", "File name too long"),
-    # PDDL formulas nested a few hundred levels deep: the recursive parser overflows the stack
-    KnownBug(RecursionError, "symbolic/pddl.py"),
-    # a domain section that starts with a list, (define (domain d) ((x))): `key in dict`
-    KnownBug(TypeError, "symbolic/pddl.py", "unhashable type: 'SList'"),
-)
+#: strict xfail reproducer in the test module of its reader. None open now: the ones found so
+#: far are fixed, and their reproducers are plain tests.
+KNOWN_BUGS: tuple[KnownBug, ...] = ()
 
 
 def skip_known(error: BaseException) -> None:

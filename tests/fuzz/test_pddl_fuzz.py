@@ -71,7 +71,7 @@ def test_the_unmutated_files_parse():
     assert "pick-pour-place" == problem.name
 
 
-# ---- known bugs in symbolic/ (not ours to fix): the minimal reproducers, see KNOWN_BUGS
+# ---- bugs found by fuzzing, fixed in symbolic/pddl.py: the minimal reproducers
 
 
 def _deep_goal(depth: int) -> str:
@@ -82,22 +82,16 @@ def _deep_goal(depth: int) -> str:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=RecursionError,
-    reason="symbolic/pddl.py parses formulas recursively: a goal, precondition or effect "
-    "nested ~1000 levels deep raises RecursionError instead of a SymbolicInputError",
-)
-def test_known_bug_a_deeply_nested_formula_is_a_located_error():
-    """(:goal (and (and ... (hand-empty)))) 1000 deep: a SymbolicInputError with file:line:col."""
+def test_a_deeply_nested_formula_is_a_located_error():
+    """(:goal (and (and ... (hand-empty)))) 1000 deep: a SymbolicInputError with file:line:col
+    (the recursive parser raised RecursionError)."""
     with pytest.raises(SymbolicInputError, match=rf"^{PROBLEM_FILE}:\d+:\d+: "):
         parse_problem(_deep_goal(1000), DOMAIN, file=PROBLEM_FILE)
 
 
-@pytest.mark.xfail(strict=True, raises=TypeError, reason="symbolic/pddl.py: `SList in dict`")
-def test_known_bug_a_section_that_starts_with_a_list_is_a_located_error():
-    """(define (domain d) ((x))): the section's first item, a list, is looked up in a dict of
-    section names and raises TypeError (unhashable type: 'SList'); parse_problem says
-    "expected a problem section ..., found a list" for the same shape."""
+def test_a_section_that_starts_with_a_list_is_a_located_error():
+    """(define (domain d) ((x))): the section's first item, a list, was looked up in a dict of
+    section names and raised TypeError (unhashable type: 'SList'); now it is refused as
+    parse_problem refuses the same shape ("expected a ... section ..., found a list")."""
     with pytest.raises(SymbolicInputError, match=r"^d\.pddl:1:\d+: "):
         parse_domain("(define (domain d) ((x)))", file="d.pddl")

@@ -86,7 +86,7 @@ def test_the_unmutated_config_loads(config_path):
     assert "panda" == config.name
 
 
-# ---- known bugs in tamp/core/robot_config.py (not ours to fix): minimal reproducers
+# ---- bugs found by fuzzing, fixed in tamp/core/robot_config.py: the minimal reproducers
 
 
 def _panda_with(config_path: Path, old: str, new: str) -> Path:
@@ -98,10 +98,9 @@ def _panda_with(config_path: Path, old: str, new: str) -> Path:
 URDF = "urdf: pybullet_data:franka_panda/panda.urdf"
 
 
-@pytest.mark.xfail(strict=True, raises=RuntimeError, reason="Path.expanduser in robot_config")
-def test_known_bug_an_unknown_users_home_is_a_located_error(config_path):
-    """urdf: ~nosuchuser/panda.urdf: Path.expanduser raises RuntimeError ("Could not
-    determine home directory"); so do package_dirs, disabled_collisions_file and a robot
+def test_an_unknown_users_home_is_a_located_error(config_path):
+    """urdf: ~nosuchuser/panda.urdf: Path.expanduser raised RuntimeError ("Could not
+    determine home directory"); so did package_dirs, disabled_collisions_file and a robot
     name such as ~nosuchuser/panda given to load_robot_config or in a task spec."""
     path = _panda_with(config_path, URDF, "urdf: ~nosuchuser/panda.urdf")
 
@@ -109,9 +108,8 @@ def test_known_bug_an_unknown_users_home_is_a_located_error(config_path):
         load_robot_config(path)
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="a NUL in a path, robot_config")
-def test_known_bug_a_nul_in_a_path_is_a_located_error(config_path):
-    """urdf: "\\0.urdf": Path.resolve raises ValueError ("embedded null byte"); so do
+def test_a_nul_in_a_path_is_a_located_error(config_path):
+    """urdf: "\\0.urdf": Path.resolve raised ValueError ("embedded null byte"); so did
     package_dirs and disabled_collisions_file."""
     path = _panda_with(config_path, URDF, 'urdf: "\\0.urdf"')
 
@@ -119,10 +117,9 @@ def test_known_bug_a_nul_in_a_path_is_a_located_error(config_path):
         load_robot_config(path)
 
 
-@pytest.mark.xfail(strict=True, raises=OSError, reason="ENAMETOOLONG from Path.is_file")
-def test_known_bug_a_too_long_file_name_is_a_located_error(config_path):
-    """urdf: aaa...(300).urdf: Path.is_file raises OSError ENAMETOOLONG (it swallows only
-    "not found" errors); so do package_dirs, disabled_collisions_file, a robot name of 300
+def test_a_too_long_file_name_is_a_located_error(config_path):
+    """urdf: aaa...(300).urdf: Path.is_file raised OSError ENAMETOOLONG (it swallows only
+    "not found" errors); so did package_dirs, disabled_collisions_file, a robot name of 300
     letters (builtin_robot_path) and, in a task spec, a mesh path (tamp/core/shapes.py)."""
     path = _panda_with(config_path, URDF, "urdf: " + "a" * 300 + ".urdf")
 
@@ -130,10 +127,9 @@ def test_known_bug_a_too_long_file_name_is_a_located_error(config_path):
         load_robot_config(path)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="_unit: sqrt of a sum overflows")
-def test_known_bug_a_huge_axis_is_normalised_not_zeroed(config_path):
-    """approach_axis: [1e300, 1e300, 0]: the norm overflows to inf and the axis loads as
-    (0, 0, 0), a direction the config otherwise refuses (math.hypot would not overflow)."""
+def test_a_huge_axis_is_normalised_not_zeroed(config_path):
+    """approach_axis: [1e300, 1e300, 0]: the norm overflowed to inf and the axis loaded as
+    (0, 0, 0), a direction the config otherwise refuses."""
     path = _panda_with(
         config_path, "approach_axis: [0.0, 0.0, 1.0]", "approach_axis: [1.0e+300, 1.0e+300, 0.0]"
     )

@@ -282,11 +282,10 @@ def test_a_path_with_a_nul_is_an_input_error():
         read_solution_file("a\0b.json")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="norm of a huge quaternion is inf")
-def test_known_bug_a_huge_quaternion_is_normalised_not_zeroed():
+def test_a_huge_quaternion_is_normalised_not_zeroed():
     """A pose with wxyz [1e300, 1e300, 0, 0] (90 degrees about x, unnormalised): in
-    tamp/core/transforms.py rotation_from_quat_wxyz, np.linalg.norm overflows to inf, the
-    quaternion becomes (0, 0, 0, 0) and the rotation the identity, silently."""
+    tamp/core/transforms.py rotation_from_quat_wxyz, np.linalg.norm overflowed to inf, the
+    quaternion became (0, 0, 0, 0) and the rotation the identity, silently."""
     from tamp.core.transforms import rotation_from_quat_wxyz
 
     with np.errstate(over="ignore"):

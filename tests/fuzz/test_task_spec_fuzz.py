@@ -197,9 +197,8 @@ def test_a_number_with_an_exponent_is_a_number():
     assert 0.035 == spec.object("bottle").shape.radius
 
 
-@pytest.mark.xfail(strict=True, raises=OSError, reason="ENAMETOOLONG from Path.is_file")
-def test_known_bug_a_too_long_mesh_path_is_a_located_error():
-    """shape {type: mesh, path: aaa...(300).stl}: tamp/core/shapes.py's Path.is_file raises
+def test_a_too_long_mesh_path_is_a_located_error():
+    """shape {type: mesh, path: aaa...(300).stl}: tamp/core/shapes.py's Path.is_file raised
     OSError ENAMETOOLONG (it swallows only "not found" errors) before any InputError."""
     text = PICK_PLACE.replace(
         "{type: cylinder, radius: 0.035, length: 0.2}", "{type: mesh, path: " + "a" * 300 + ".stl}"

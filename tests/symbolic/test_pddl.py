@@ -20,6 +20,7 @@ from symbolic.model import (
     When,
 )
 from symbolic.pddl import (
+    MAX_NESTING,
     domain_to_pddl,
     parse_domain,
     parse_problem,
@@ -240,3 +241,100 @@ def test_a_variable_glued_to_a_name_is_its_own_token() -> None:
       (:action a :parameters (?x) :precondition (p?x) :effect (not (p ?x))))""")
 
     assert Atom("p", ("?x",)) == domain.actions[0].precondition
+
+
+def test_a_leading_byte_order_mark_is_accepted() -> None:
+    """A file that an editor saved with a UTF-8 byte-order mark first reads as without it, and
+    columns on line 1 count as the editor shows them (the mark was once a stray symbol)."""
+    assert parse_domain(LIGHTS_DOMAIN) == parse_domain("\ufeff" + LIGHTS_DOMAIN)
+    domain = parse_domain(LIGHTS_DOMAIN)
+    assert parse_problem(LIGHTS_PROBLEM, domain) == parse_problem("\ufeff" + LIGHTS_PROBLEM, domain)
+
+    with pytest.raises(ParseError) as caught:
+        parse_domain("\ufeff(define (domain d) (:action))", file="d.pddl")
+
+    assert str(caught.value).startswith("d.pddl:1:20: ")
+
+
+def test_a_byte_order_mark_in_a_file_read_from_disk_is_accepted(tmp_path) -> None:
+    """read_domain_file and read_problem_file accept a file that starts with the mark."""
+    domain_path, problem_path = tmp_path / "d.pddl", tmp_path / "p.pddl"
+    domain_path.write_text("\ufeff" + LIGHTS_DOMAIN, encoding="utf-8")
+    problem_path.write_text("\ufeff" + LIGHTS_PROBLEM, encoding="utf-8")
+
+    domain = read_domain_file(domain_path)
+
+    assert parse_domain(LIGHTS_DOMAIN) == domain
+    assert parse_problem(LIGHTS_PROBLEM, domain) == read_problem_file(problem_path, domain)
+
+
+@pytest.mark.parametrize("newline", ["\r", "\r\n"], ids=["CR", "CR LF"])
+def test_a_lone_cr_or_a_crlf_ends_a_line_and_a_comment(newline: str) -> None:
+    """Old Mac (CR-only) and Windows line ends: a comment stops at the end of its line (a
+    CR-only file once read as one long comment) and errors count lines as an editor does."""
+    lines = ["; a comment", "(define (domain d) ; another", "  (:predicates (p))", "  (:action))"]
+    text = newline.join(lines)
+
+    with pytest.raises(ParseError) as caught:
+        parse_domain(text, file="d.pddl")
+
+    assert str(caught.value).startswith("d.pddl:4:3: expected an action name")
+    assert parse_domain(LIGHTS_DOMAIN.replace("\n", newline)) == parse_domain(LIGHTS_DOMAIN)
+
+
+def _nested(head: str, depth: int, inner: str) -> str:
+    return f"({head} " * depth + inner + ")" * depth
+
+
+@pytest.mark.parametrize(
+    ("section", "head"),
+    [(":precondition", "and"), (":precondition", "not"), (":effect", "and")],
+)
+def test_formulas_and_effects_nest_up_to_the_limit(section: str, head: str) -> None:
+    """MAX_NESTING levels (the atom counts as one) read; one more is a ParseError at the
+    list that goes too deep, not a RecursionError."""
+    inner = "(p)"
+
+    def domain(depth: int) -> str:
+        return (
+            "(define (domain d) (:predicates (p))\n"
+            f"  (:action a :parameters () {section} {_nested(head, depth, inner)}))"
+        )
+
+    parse_domain(domain(MAX_NESTING - 1))
+    with pytest.raises(ParseError) as caught:
+        parse_domain(domain(MAX_NESTING), file="d.pddl")
+
+    kind = "formulas" if section == ":precondition" else "effects"
+    column = 1 + len(f"  (:action a :parameters () {section} ") + len(f"({head} ") * MAX_NESTING
+    assert str(caught.value).startswith(f"d.pddl:2:{column}: expected {kind} nested at most ")
+
+
+def test_a_deep_condition_inside_effects_counts_the_effects_too() -> None:
+    """The nesting of a 'when' condition adds to that of the effects around it."""
+    when = _nested("and", 10, "(when " + _nested("and", MAX_NESTING - 11, "(p)") + " (p))")
+    text = f"(define (domain d) (:predicates (p)) (:action a :parameters () :effect {when}))"
+
+    with pytest.raises(ParseError, match="formulas nested at most"):
+        parse_domain(text)
+
+
+def test_a_deep_goal_is_a_located_error() -> None:
+    """A goal nested 1000 deep: a ParseError at its place (it was a RecursionError)."""
+    domain = parse_domain(LIGHTS_DOMAIN)
+    goal = "(and (on a) (on b) (not (on c)))"
+    assert goal in LIGHTS_PROBLEM
+    text = LIGHTS_PROBLEM.replace(goal, _nested("and", 1000, goal))
+
+    with pytest.raises(ParseError, match=r"^p\.pddl:\d+:\d+: expected formulas nested at most"):
+        parse_problem(text, domain, file="p.pddl")
+
+
+def test_a_domain_section_that_starts_with_a_list_is_a_parse_error() -> None:
+    """(define (domain d) ((x))): as a problem section of that shape (it was a TypeError,
+    unhashable 'SList')."""
+    with pytest.raises(ParseError) as caught:
+        parse_domain("(define (domain d) ((x)))", file="d.pddl")
+
+    assert str(caught.value).startswith("d.pddl:1:20: expected a domain section (")
+    assert str(caught.value).endswith(", found a list")

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -14,10 +17,12 @@ from tamp.core.transforms import (
     quat_wxyz_from_rotation,
     quat_wxyz_to_xyzw,
     quat_xyzw_to_wxyz,
+    rotation_about,
     rotation_from_quat_wxyz,
     rotation_from_rpy,
     rotation_to_rpy,
 )
+from tamp.errors import InputError
 
 finite = st.floats(-10, 10, allow_nan=False)
 quats = st.tuples(finite, finite, finite, finite).filter(lambda q: np.linalg.norm(q) > 1e-3)
@@ -57,3 +62,32 @@ def test_rpy_round_trip(roll, pitch, yaw) -> None:
     """URDF roll-pitch-yaw survives matrix and back."""
     R = rotation_from_rpy((roll, pitch, yaw))
     assert np.allclose(R, rotation_from_rpy(rotation_to_rpy(R)), atol=1e-9)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e200, 1e300, 1.7e308 / 2])
+def test_a_quaternion_of_any_length_gives_its_rotation(scale) -> None:
+    """wxyz (1, 1, 0, 0) times a finite scale is 90 degrees about x, however large: the norm
+    is taken after dividing by the largest component (it overflowed to inf, and the rotation
+    became the identity)."""
+    with np.errstate(all="raise"):  # no overflow on the way
+        R = rotation_from_quat_wxyz([scale, scale, 0.0, 0.0])
+
+    assert np.allclose([[1, 0, 0], [0, 0, -1], [0, 1, 0]], R, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "quat",
+    [[0, 0, 0, 0], [1e-10, 0, 0, 0], [math.nan, 0, 0, 1], [math.inf, 0, 0, 0], [1, 0, 0]],
+    ids=["zero", "nearly zero", "NaN", "infinite", "three numbers"],
+)
+def test_a_quaternion_that_is_no_rotation_is_refused(quat) -> None:
+    """Zero, nearly zero, non-finite and wrongly sized quaternions are InputErrors."""
+    with pytest.raises(InputError, match=r"^quaternion \(w, x, y, z\): "):
+        rotation_from_quat_wxyz(quat)
+
+
+def test_a_huge_rotation_axis_is_normalised() -> None:
+    """rotation_about scales its axis the same way: (1e300, 1e300, 0) is the axis (1, 1, 0)."""
+    assert np.allclose(rotation_about((1, 1, 0), 0.7), rotation_about((1e300, 1e300, 0), 0.7))
+    with pytest.raises(InputError, match="non-zero length"):
+        rotation_about((0, 0, 0), 0.7)
