@@ -46,6 +46,7 @@ BENCHMARKS: dict[str, str] = {
 COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("tasks.plan_cli", "plan a task spec (YAML) end to end and write its solution file"),
     "check": ("tasks.check", "independent dense check of every segment of a solution file"),
+    "simulate": ("tasks.replay", "replay a solution file in pybullet physics and judge it"),
     "spec": ("tasks.spec_cli", "the task spec's JSON Schema, reference and checks"),
     "warmup": ("tasks.warmup_cli", "compile the planning kernels once (setup)"),
     "symbolic": ("symbolic.cli", "plan with the symbolic planner alone (PDDL or YAML domains)"),
