@@ -1,7 +1,7 @@
 """``tamp bench tasks [--tasks a,b] [--repeat N] [--json]``: the task specs planned end to end.
 
-For each task of ``tasks/specs/`` (``pick_place``, ``pick_pour_place`` and ``blocks_sussman`` by
-default):
+For each task of ``tasks/specs/`` (``pick_place``, ``pick_pour_place``, ``blocks_sussman`` and
+``cluttered_pick`` by default):
 
 - ``first_solution_s``: ``Task.plan``'s wall-clock time to the first complete solution
   (the median of ``--repeat`` runs, each with its own seed 0, 1, ...);
@@ -9,6 +9,8 @@ default):
 - ``symbolic_plan_s``: the symbolic search;
 - ``stage_time_s``: compute time by action kind (transit and pick, pour, place ...), summed
   over the stages of each action container, in the ten-solution run;
+- ``symbolic_plans_tried`` and ``feedback_facts``: the plans the feedback loop tried and the facts
+  it learned from geometry;
 - ``dense_check_ok``: the ten-solution file passes ``tamp check`` (dense exact check,
   continuity, limits).
 
@@ -33,7 +35,7 @@ from typing import Any
 __all__ = ["main", "measure_task"]
 
 SPECS_DIR = Path(__file__).resolve().parent / "specs"
-DEFAULT_TASKS = ("pick_place", "pick_pour_place", "blocks_sussman")
+DEFAULT_TASKS = ("pick_place", "pick_pour_place", "blocks_sussman", "cluttered_pick")
 
 
 def _stage_times(run: Any) -> dict[str, float]:
@@ -72,6 +74,8 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
         "plan": [a.label for a in ten.actions],
         "stage_time_s": _stage_times(ten),
         "dense_check_ok": bool(report),
+        "symbolic_plans_tried": len(ten.rounds),
+        "feedback_facts": list(ten.learned),
         "dense_check_states": report.states,
         "setup_s": setup_s,
     }

@@ -126,6 +126,10 @@ class PipelineResult:
     seed: int = 0
     timeout: float | None = None
     max_solutions: int | None = None
+    #: every symbolic plan tried: its actions, outcome, the facts it taught and why
+    rounds: list[dict[str, Any]] = field(default_factory=list)
+    #: facts learned from geometry in force for this plan
+    learned: tuple[str, ...] = ()
 
     def __bool__(self) -> bool:
         return bool(self.result)
@@ -197,6 +201,8 @@ class PipelineResult:
                 ],
             },
             "goal_holds": self.goal_holds(),
+            "rounds": self.rounds,
+            "learned": list(self.learned),
             "setup": dict(self.setup),
         }
 
@@ -705,33 +711,74 @@ def run_pipeline(
     setup["compile_s"] = warm.seconds if warm.fresh else 0.0
     setup["warm_up_s"] = time.perf_counter() - t0
 
-    t0 = time.perf_counter()
-    if symbolic is not None:
-        picked = {s.args[0] for s in symbolic.plan.steps if s.name in ("pick", "unstack")}
-    else:
-        picked = set(_picked_in_tree(spec.stages))
-    all_grasps = object_grasps(spec, seed=seed, workers=workers, only=picked)
-    grasps = {k: v for k, v in all_grasps.items() if k in picked}
-    setup["grasps_s"] = time.perf_counter() - t0
+    grasps: dict[str, list[Any]] = {}
 
-    task, actions, start = build_task(spec, None if symbolic is None else symbolic.plan, grasps)
-    result = task.plan(solutions, timeout=timeout, seed=seed)
-    log.info(
-        "%s: %d solution(s) in %.2f s (%s)",
-        spec.name,
-        len(result.solutions),
-        result.elapsed,
-        result.reason.value,
-    )
-    return PipelineResult(
-        spec=spec,
-        symbolic=symbolic,
-        task=task,
-        actions=actions,
-        result=result,
-        start=start,
-        setup=setup,
-        seed=seed,
-        timeout=timeout,
-        max_solutions=solutions,
-    )
+    def grasps_for(plan: Plan | None) -> dict[str, list[Any]]:
+        t = time.perf_counter()
+        if plan is not None:
+            picked = {s.args[0] for s in plan.steps if s.name in ("pick", "unstack")}
+        else:
+            picked = set(_picked_in_tree(spec.stages))
+        new = picked - set(grasps)
+        if new:
+            grasps.update(object_grasps(spec, seed=seed, workers=workers, only=new))
+        setup["grasps_s"] = setup.get("grasps_s", 0.0) + time.perf_counter() - t
+        return {k: grasps[k] for k in picked}
+
+    from tasks.feedback import diagnose
+
+    rounds: list[dict[str, Any]] = []
+    learned: list[str] = []
+    spent = 0.0
+    max_rounds = planning["feedback_rounds"] if symbolic is not None else 1
+    while True:
+        plan = None if symbolic is None else symbolic.plan
+        task, actions, start = build_task(spec, plan, grasps_for(plan))
+        result = task.plan(solutions, timeout=max(timeout - spent, 0.0), seed=seed)
+        spent += result.elapsed
+        log.info(
+            "%s: %d solution(s) in %.2f s (%s)",
+            spec.name,
+            len(result.solutions),
+            result.elapsed,
+            result.reason.value,
+        )
+        run = PipelineResult(
+            spec=spec,
+            symbolic=symbolic,
+            task=task,
+            actions=actions,
+            result=result,
+            start=start,
+            setup=setup,
+            seed=seed,
+            timeout=timeout,
+            max_solutions=solutions,
+            rounds=rounds,
+            learned=tuple(learned),
+        )
+        entry: dict[str, Any] = {
+            "plan": [a.label for a in actions],
+            "solutions": len(result.solutions),
+            "planning_s": result.elapsed,
+        }
+        rounds.append(entry)
+        if result or symbolic is None or len(rounds) >= max_rounds or spent >= timeout:
+            entry["outcome"] = "solved" if result else run.explanation()
+            return run
+        findings = [f for f in diagnose(run) if f.fact not in learned]
+        entry["outcome"] = run.explanation()
+        entry["facts_added"] = [f.fact for f in findings]
+        entry["reasons"] = [f.reason for f in findings]
+        if not findings:  # nothing new was learned: the same failure again ends the task
+            return run
+        learned.extend(f.fact for f in findings)
+        log.info("%s: replanning with %s", spec.name, " ".join(f.fact for f in findings))
+        t = time.perf_counter()
+        try:
+            symbolic = plan_symbolic(spec, extra_facts=learned)
+        except InfeasibleError as error:
+            entry["replan"] = str(error)
+            return run
+        finally:
+            setup["symbolic_s"] += time.perf_counter() - t

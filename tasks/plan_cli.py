@@ -48,6 +48,15 @@ def format_summary(run: Any) -> str:
         if not run.actions:
             lines.append("  (empty: the goal holds at the start)")
         lines.append(f"  ({run.symbolic.algorithm}, {run.symbolic.seconds * 1000:.1f} ms)")
+    if len(run.rounds) > 1:
+        lines.append("symbolic plans tried:")
+        for i, entry in enumerate(run.rounds, start=1):
+            outcome = "solved" if entry.get("outcome") == "solved" else "failed"
+            lines.append(f"  {i}. {', '.join(entry['plan']) or '(empty)'}: {outcome}")
+            for fact, reason in zip(
+                entry.get("facts_added", ()), entry.get("reasons", ()), strict=False
+            ):
+                lines.append(f"     learned {fact}: {reason}")
     lines.append("")
     lines.append(stage_table(run.task))
     lines.append("")

@@ -359,6 +359,12 @@ _PLANNING = Fields(
             default=60.0,
             unit="s",
         ),
+        "feedback_rounds": Field(
+            Integer(minimum=1, maximum=100),
+            "symbolic plans tried at most: a plan whose stages fail teaches facts (obstructs, "
+            "blocked, cannot-place) and the goal is planned again",
+            default=5,
+        ),
         "seed": Field(
             Integer(minimum=0),
             "random seed: the same spec and seed give the same solutions",

@@ -177,3 +177,42 @@ def test_the_sussman_anomaly_is_planned_and_stacked(tmp_path, helpers, grasp_db)
     final = scene_facts(spec, run.result.solutions[0].end.state.scene)
     assert final.holds("on", "a", "b") and final.holds("on", "b", "c")
     assert report, report.violations
+
+
+def test_feedback_finds_the_bottle_in_the_way(tmp_path, helpers, grasp_db):
+    """cluttered_pick.yaml: the first plan's grasps collide with front_bottle; the pipeline
+    learns (obstructs front_bottle bottle), plans again, moves front_bottle first, and the
+    solution checks densely. The solution file records both plans and what was learned."""
+    spec = load_task_spec(helpers.spec_copy(tmp_path, "cluttered_pick", grasp_db=grasp_db))
+    run = run_pipeline(spec, timeout=300.0)
+    doc = read_solution_file(run.write(tmp_path / "cluttered.json"))
+
+    assert run.result, run.explanation()
+    assert 2 == len(run.rounds)
+    assert ["(obstructs front_bottle bottle)"] == run.rounds[0]["facts_added"]
+    assert "pick(front_bottle, table)" == run.actions[0].label
+    assert "place(bottle, right_region)" == run.actions[-1].label
+    assert ["(obstructs front_bottle bottle)"] == doc.pipeline["learned"]
+    assert 2 == len(doc.pipeline["rounds"])
+    assert check_solution_file(doc.source)
+
+
+def test_feedback_ends_when_nothing_can_help(tmp_path, helpers, grasp_db):
+    """With a fixed box where front_bottle stood, moving things cannot free the grasp: the
+    pipeline learns (blocked bottle), the goal is then unreachable symbolically, and planning
+    ends with that explanation instead of looping."""
+    objects = helpers.read(helpers.SPECS / "cluttered_pick.yaml")["objects"]
+    for o in objects:
+        if o["name"] == "front_bottle":
+            o.update(
+                movable=False, role="obstacle", shape={"type": "box", "size": [0.07, 0.07, 0.2]}
+            )
+            del o["mass"]
+    spec = load_task_spec(
+        helpers.spec_copy(tmp_path, "cluttered_pick", grasp_db=grasp_db, objects=objects)
+    )
+    run = run_pipeline(spec, timeout=300.0)
+
+    assert not run.result
+    assert ["(blocked bottle)"] == run.rounds[0]["facts_added"]
+    assert "cannot be reached symbolically" in run.rounds[0]["replan"]
