@@ -162,6 +162,17 @@ def _plan_markdown(file: SolutionFile, pipeline: Mapping[str, Any]) -> str:
             f"{index}. {call}: ✓ {own.solved} ✗ {own.failed}, {own.compute_time:.2f} s  \n"
             f"   subtree ({len(subtree)} stages): ✓ {solved} ✗ {failed}"
         )
+    rounds = pipeline.get("rounds") or []
+    if len(rounds) > 1:  # the geometric feedback planned again: every plan tried
+        lines += ["", f"**{len(rounds)} symbolic plans tried**"]
+        for number, entry in enumerate(rounds, start=1):
+            outcome = "solved" if entry.get("outcome") == "solved" else "failed"
+            steps = ", ".join(str(a) for a in entry.get("plan", ())) or "empty"
+            lines.append(f"{number}. {outcome}: {_code(steps)}")
+            for fact, reason in zip(
+                entry.get("facts_added", ()), entry.get("reasons", ()), strict=False
+            ):
+                lines.append(f"   learned {_code(str(fact))}: {reason}")
     return "\n".join(lines)
 
 

@@ -131,3 +131,30 @@ def test_file_without_pipeline_has_no_panel(demo, panda):
         assert demo.pipeline is None
         assert ["Task", "Solutions", "Playback", "Stage tree"] == labels
         assert plain._gui_plan is None
+
+
+def test_the_plans_tried_by_feedback_are_listed(planned):
+    """With two rounds, the panel lists both plans, their outcome and what the first taught."""
+    from web_viewer.app import _plan_markdown
+
+    rounds = [
+        {
+            "plan": ["pick(bottle, table)"],
+            "outcome": "action 1 failed",
+            "facts_added": ["(obstructs box bottle)"],
+            "reasons": ["3 failure(s) of pick(bottle, table) collide with box"],
+        },
+        {
+            "plan": ["pick(box, table)", "place(box, table)", "pick(bottle, table)"],
+            "outcome": "solved",
+        },
+    ]
+    text = _plan_markdown(planned, {**PIPELINE, "rounds": rounds})
+
+    assert "**2 symbolic plans tried**" in text
+    assert "1. failed: `pick(bottle, table)`" in text
+    assert (
+        "   learned `(obstructs box bottle)`: 3 failure(s) of pick(bottle, table) collide with box"
+        in text
+    )
+    assert "2. solved: `pick(box, table), place(box, table), pick(bottle, table)`" in text
