@@ -235,6 +235,18 @@ def _plain(value: Any) -> Any:
 # ================================================================================ symbolic
 
 
+@dataclass(frozen=True)
+class _HtnAnswer:
+    """An HTN planner's answer in the shape of a search result."""
+
+    status: Any
+    plan: Plan | None
+    algorithm: str
+
+    def __bool__(self) -> bool:
+        return bool(self.status)
+
+
 def plan_symbolic(spec: TaskSpec, *, extra_facts: Sequence[str] = ()) -> SymbolicResult:
     """Plan the order of actions for ``spec``'s goal from its start scene. Raises
     InfeasibleError when the goal cannot be reached symbolically (or the search ran out)."""
@@ -244,10 +256,23 @@ def plan_symbolic(spec: TaskSpec, *, extra_facts: Sequence[str] = ()) -> Symboli
     text = symbolic_problem(spec, state, tuple(extra_facts))
     problem = parse_problem(text, domain, file=f"{spec.path.name} (derived problem)")
     options = spec.planning["symbolic"]
+    limits = SearchLimits(time_s=options["time_limit"])
     t0 = time.perf_counter()
-    result = Planner(domain, problem).plan(
-        search=options["search"], limits=SearchLimits(time_s=options["time_limit"])
-    )
+    result: Any = None
+    if options["htn"]:
+        from symbolic import HtnPlanner, load_methods, validate_plan
+
+        methods = load_methods(domain_file("manipulation_methods.yaml"), domain)
+        result = HtnPlanner(domain, problem, methods).plan(limits=limits)
+        if result and not validate_plan(domain, problem, result.plan.steps):
+            log.warning("%s: the HTN plan does not validate; searching instead", spec.name)
+            result = None
+        elif result:
+            result = _HtnAnswer(result.status, result.plan, "htn")
+        elif result is not None:
+            log.info("%s: the HTN methods found no plan (%s); searching", spec.name, result.status)
+    if not result:
+        result = Planner(domain, problem).plan(search=options["search"], limits=limits)
     seconds = time.perf_counter() - t0
     if not result:
         facts = " ".join(state.pddl_facts())
@@ -427,16 +452,57 @@ class _Builder:
         monitored: str | None = None,
         overrides: Mapping[str, Any] | None = None,
     ) -> tuple[ComputeIK, Pour]:
+        """The pour pose (the held container upright *beside* the target, on the side of the
+        robot's base, ``clearance`` from it and its bottom ``clearance`` above the target's
+        bottom) and the Pour about a pivot chosen so that after the tilt the container's mouth
+        is just inside the target's near rim and low: its lower side ``clearance / 3`` above
+        the rim. The pose and pivot come from the spec's pose of the target."""
         o = self.options("pour", overrides)
         held_by = self.monitored(monitored, self.holding_stage.get(held), f"pour {held!r}")
+
+        def radius(shape: Any) -> float:  # horizontal reach of an upright shape (m)
+            if isinstance(shape, Cylinder):
+                return float(shape.radius)
+            if isinstance(shape, Box):
+                return float(math.hypot(shape.size[0], shape.size[1]) / 2.0)
+            return float(shape.bounding_radius())
+
         shape = self.spec.object(held).shape
-        height = 2.0 * lowest_offset(shape, np.eye(3))  # the upright container's height
+        half = lowest_offset(shape, np.eye(3))  # the upright container's half height
+        r_held = radius(shape)
+        glass = self.spec.object(target)
+        p_T = glass.X_WO[:3, 3]
+        t_half = lowest_offset(glass.shape, glass.X_WO[:3, :3])
+        bottom, rim = p_T[2] - t_half, p_T[2] + t_half
+        r_t = radius(glass.shape)
+        u = np.array([p_T[0], p_T[1], 0.0])  # from the robot's base to the target
+        u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-6 else np.array([1.0, 0.0, 0.0])
+        gap = float(o["clearance"])
+        # In the vertical plane through the target's axis along u: s along u from that axis.
+        s0 = -(r_held + r_t + gap)
+        z_bottom = bottom + gap
+        mouth0 = np.array([s0, z_bottom + 2.0 * half])
+        theta = float(o["tilt"])
+        c, s = math.cos(theta), math.sin(theta)
+        R = np.array([[c, s], [-s, c]])  # tips "up" towards +s
+        s_m = (
+            -float(__import__("os").environ.get("SM", "0.4")) * r_t
+        )  # the mouth's centre after the tilt
+        lower = np.array([s_m + r_held * c, -r_held * s])  # its lowest lip, relative
+        cot = c / s if abs(s) > 1e-6 else 0.0
+        z_m = rim + gap / 3.0 - lower[1] - (-r_t - (s_m + lower[0])) * cot
+        mouth = np.array([s_m, z_m])
+        pivot = np.linalg.solve(np.eye(2) - R, mouth - R @ mouth0)
+        X_pose = np.eye(4)
+        X_pose[:3, 3] = p_T + s0 * u
+        X_pose[2, 3] = z_bottom + half
+        point = p_T + pivot[0] * u
+        point[2] = pivot[1]
         pose_generator = GeneratePlacePose(
             "pour pose",
             held_by,
             object=held,
-            support=target,
-            clearance=o["clearance"],
+            pose=X_pose,
             z_rotations=o["yaws"],
             forwarded_properties=("grasp",),
         )
@@ -450,9 +516,9 @@ class _Builder:
             "pour",
             object=held,
             target=target,
-            tilt=o["tilt"],
+            tilt=theta,
             hold=o["hold"],
-            height=o["clearance"] + height,  # the pivot: the held container's mouth
+            point=point,
             solver=CartesianPlanner(dt=DT),
         )
         return pour_ik, pour

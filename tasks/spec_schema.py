@@ -346,6 +346,13 @@ _SYMBOLIC = Fields(
             default="astar",
         ),
         "time_limit": Field(_POSITIVE, "budget of the symbolic search", default=10.0, unit="s"),
+        "htn": Field(
+            Bool(),
+            "decompose with the manipulation domain's HTN methods "
+            "(symbolic/domains/manipulation_methods.yaml) before searching; the search runs "
+            "when they find no decomposition",
+            default=False,
+        ),
     },
     name="symbolic",
 )

@@ -86,3 +86,15 @@ def test_the_problem_text_is_independent_of_hashing(helpers):
     spec = load_task_spec(helpers.SPECS / "pick_pour_place.yaml")
 
     assert symbolic_problem(spec, scene_facts(spec)) == symbolic_problem(spec, scene_facts(spec))
+
+
+def test_htn_methods_give_the_searchs_plan_for_pick_pour_place(helpers):
+    """planning.symbolic.htn: the manipulation methods decompose the pick-pour-place goal into
+    the same plan the A* search finds, and it validates."""
+    path = helpers.SPECS / "pick_pour_place.yaml"
+    text = path.read_text().replace("planning:\n", "planning:\n  symbolic: {htn: true}\n", 1)
+    htn = plan_symbolic(load_task_spec(path, text=text))
+    search = plan_symbolic(load_task_spec(path))
+
+    assert "htn" == htn.algorithm
+    assert [str(s) for s in search.plan.steps] == [str(s) for s in htn.plan.steps]
