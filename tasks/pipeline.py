@@ -14,9 +14,10 @@
    place      ``transfer`` (Connect) then Place: lower, release, detach, retreat, with place
               poses drawn in the region (or on the support)
    stack      the same, over the centre of the object below, wherever it is then
-   pour       ``transfer to pour`` (Connect) to a pour pose (the held container upright over
-              the target, ``clearance`` above its top, at several yaws; ComputeIK), then Pour:
-              tilt about the container's mouth, hold, tilt back
+   pour       ``transfer to pour`` (Connect) to a pour pose (the held container upright
+              beside the target on the robot's side, ``clearance`` from it; ComputeIK), then
+              Pour: tilt about a pivot chosen so the mouth ends just inside the target's near
+              rim, hold, tilt back
    ========== =============================================================================
 
    Each action is a serial container named ``"<k> <action> <args>"``, so a failure's stage path
@@ -452,15 +453,21 @@ class _Builder:
         monitored: str | None = None,
         overrides: Mapping[str, Any] | None = None,
     ) -> tuple[ComputeIK, Pour]:
-        """The pour pose (the held container upright *beside* the target, on the side of the
-        robot's base, ``clearance`` from it and its bottom ``clearance`` above the target's
-        bottom) and the Pour about a pivot chosen so that after the tilt the container's mouth
-        is just inside the target's near rim and low: its lower side ``clearance / 3`` above
-        the rim. The pose and pivot come from the spec's pose of the target."""
+        """The pour pose and the Pour.
+
+        The pour pose: the held container upright *beside* the target, on the side of the
+        robot's base, ``clearance`` from the target's side and its bottom ``clearance`` above the
+        target's bottom. The Pour tilts it by ``tilt`` about a pivot chosen so that at the full
+        tilt its mouth is over the target's opening, 40% of the target's radius short of its
+        axis, and low: the container's lower side ``clearance / 3`` above the target's near rim.
+        A mouth that pivots in place over the target would pour from the container's height
+        above it, and the liquid (tasks.replay) would fly over. Pose and pivot come from the
+        target's pose in the spec.
+        """
         o = self.options("pour", overrides)
         held_by = self.monitored(monitored, self.holding_stage.get(held), f"pour {held!r}")
 
-        def radius(shape: Any) -> float:  # horizontal reach of an upright shape (m)
+        def reach(shape: Any) -> float:  # horizontal radius (m) of an upright shape
             if isinstance(shape, Cylinder):
                 return float(shape.radius)
             if isinstance(shape, Box):
@@ -469,32 +476,35 @@ class _Builder:
 
         shape = self.spec.object(held).shape
         half = lowest_offset(shape, np.eye(3))  # the upright container's half height
-        r_held = radius(shape)
-        glass = self.spec.object(target)
-        p_T = glass.X_WO[:3, 3]
-        t_half = lowest_offset(glass.shape, glass.X_WO[:3, :3])
+        r_held = reach(shape)
+        into = self.spec.object(target)
+        p_T = into.X_WO[:3, 3]
+        t_half = lowest_offset(into.shape, into.X_WO[:3, :3])
         bottom, rim = p_T[2] - t_half, p_T[2] + t_half
-        r_t = radius(glass.shape)
-        u = np.array([p_T[0], p_T[1], 0.0])  # from the robot's base to the target
-        u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-6 else np.array([1.0, 0.0, 0.0])
+        r_t = reach(into.shape)
+        u = np.array([p_T[0], p_T[1], 0.0])  # horizontal, from the robot's base to the target
+        n_u = float(np.linalg.norm(u))
+        u = u / n_u if n_u > 1e-6 else np.array([1.0, 0.0, 0.0])
         gap = float(o["clearance"])
-        # In the vertical plane through the target's axis along u: s along u from that axis.
-        s0 = -(r_held + r_t + gap)
-        z_bottom = bottom + gap
-        mouth0 = np.array([s0, z_bottom + 2.0 * half])
         theta = float(o["tilt"])
+        # In the vertical plane through the target's axis along u: coordinates (s, z), s along
+        # u from the target's axis. Pour's rotation tips the container's top towards +s.
         c, s = math.cos(theta), math.sin(theta)
-        R = np.array([[c, s], [-s, c]])  # tips "up" towards +s
-        s_m = (
-            -float(__import__("os").environ.get("SM", "0.4")) * r_t
-        )  # the mouth's centre after the tilt
-        lower = np.array([s_m + r_held * c, -r_held * s])  # its lowest lip, relative
-        cot = c / s if abs(s) > 1e-6 else 0.0
-        z_m = rim + gap / 3.0 - lower[1] - (-r_t - (s_m + lower[0])) * cot
-        mouth = np.array([s_m, z_m])
-        pivot = np.linalg.solve(np.eye(2) - R, mouth - R @ mouth0)
+        R = np.array([[c, s], [-s, c]])
+        s_start = -(r_held + r_t + gap)
+        z_bottom = bottom + gap
+        mouth_start = np.array([s_start, z_bottom + 2.0 * half])
+        # At the full tilt: the mouth's centre at s_m; its lowest lip r_held from it along
+        # (cos, -sin); the container's lower side rises from the lip (slope cot) for a tilt
+        # past 90 deg, and crosses the near rim (s = -r_t) clearance / 3 above it.
+        s_m = -0.4 * r_t
+        lip = np.array([s_m + r_held * c, -r_held * s])  # (s, z below the mouth's centre)
+        rise = (-r_t - lip[0]) * c / s if lip[0] > -r_t and abs(s) > 1e-6 else 0.0
+        z_m = rim + gap / 3.0 - lip[1] - max(rise, 0.0)
+        # The pivot P: mouth = P + R (mouth_start - P).
+        pivot = np.linalg.solve(np.eye(2) - R, np.array([s_m, z_m]) - R @ mouth_start)
         X_pose = np.eye(4)
-        X_pose[:3, 3] = p_T + s0 * u
+        X_pose[:3, 3] = p_T + s_start * u
         X_pose[2, 3] = z_bottom + half
         point = p_T + pivot[0] * u
         point[2] = pivot[1]

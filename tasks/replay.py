@@ -68,6 +68,8 @@ _log = logging.getLogger(__name__)
 #: Stage names whose trajectory closes or opens the gripper (tasks.pipeline's pick and place).
 CLOSE_STAGE = "close gripper"
 OPEN_STAGE = "open gripper"
+#: pybullet's createCollisionShapeArray keeps at most this many parts and drops the rest.
+_MAX_PARTS = 16
 
 
 @dataclass(frozen=True)
@@ -80,7 +82,9 @@ class ReplaySettings:
     finger_friction: float = 1.0  # lateral friction of the finger links (multiplies the object's)
     close_speed: float = 0.05  # m/s of the squeezing finger motors until they touch
     wall: float = 0.005  # m, wall and bottom thickness of hollow containers
-    wall_segments: int = 16  # boxes that make a cylindrical container's wall
+    # boxes that make a cylindrical container's wall; with the bottom at most 16 parts, the
+    # most pybullet's createCollisionShapeArray keeps (it silently drops the rest: a hole)
+    wall_segments: int = 15
     drift_limit: float = 0.01  # m; a segment "drifts" an object beyond this
     position_tolerance: float = 0.02  # m, final position error for success
     tilt_tolerance: float = 10.0  # deg, final tilt error for success
@@ -90,6 +94,9 @@ class ReplaySettings:
     particle_radius: float = 0.006  # m
     particle_density: float = 1000.0  # kg/m^3
     particle_friction: float = 0.05  # low: the spheres should flow, not stack
+    # linearDamping of the spheres (speed x (1 - d) per s); None: pybullet's own default
+    particle_damping: float | None = None
+    particle_rolling_friction: float = 0.0  # rolling and spinning friction of the spheres
     sample_every: int = 2  # steps between drift samples
 
 
@@ -432,12 +439,16 @@ class _World:
                     body,
                     -1,
                     lateralFriction=settings.particle_friction,
-                    rollingFriction=0.0,
-                    spinningFriction=0.0,
+                    rollingFriction=settings.particle_rolling_friction,
+                    spinningFriction=settings.particle_rolling_friction,
                     restitution=0.0,
                     ccdSweptSphereRadius=radius * 0.9,
                     physicsClientId=cid,
                 )
+                if settings.particle_damping is not None:
+                    pb.changeDynamics(
+                        body, -1, linearDamping=settings.particle_damping, physicsClientId=cid
+                    )
                 ids.append(body)
             self.liquid[obj.name] = ids
             self.liquid_radius[obj.name] = radius
@@ -451,6 +462,11 @@ class _World:
         if _is_container(obj):
             assert isinstance(shape, Cylinder | Box)
             parts = _hollow_parts(shape, s.wall, s.wall_segments)
+            if len(parts) > _MAX_PARTS:
+                raise InputError(
+                    f"container {obj.name!r}: {len(parts)} parts, pybullet keeps {_MAX_PARTS} "
+                    f"(wall_segments must be <= {_MAX_PARTS - 1})"
+                )
             kwargs: dict[str, Any] = {
                 "shapeTypes": [
                     pb.GEOM_CYLINDER if p["type"] == "cylinder" else pb.GEOM_BOX for p in parts

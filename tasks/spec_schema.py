@@ -311,7 +311,8 @@ _POUR = Fields(
         "hold": Field(_NON_NEGATIVE, "time held tilted", default=1.0, unit="s"),
         "clearance": Field(
             _NON_NEGATIVE,
-            "gap between the held container's bottom and the target's top before the tilt",
+            "gap between the held container and the target beside it (and between their "
+            "bottoms) at the pour pose",
             default=0.03,
             unit="m",
         ),

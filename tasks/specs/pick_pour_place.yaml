@@ -28,6 +28,17 @@ objects:
     color: glass
     role: container
 
+grasps:
+  bottle:
+    # From the side at its middle (the tool point 4 mm short of its axis), approaching along
+    # (1, 1, 0)/sqrt(2), the hand's x axis up: the hand stays clear of the mouth when it
+    # pours, the bottle's centre of mass is between the pads (no torque about the finger
+    # axis), and the wrist has room for the 100 deg tilt. The database's top grasps put the
+    # hand over the mouth (docs/replay.md).
+    use: instead
+    frames:
+      - {xyz: [-0.0028, -0.0028, 0.0], rpy: [0.0, -1.5707963, -2.3561945]}
+
 regions:
   - name: right_region
     support: table
@@ -42,3 +53,9 @@ planning:
   solutions: 1
   timeout: 60
   seed: 0
+  actions:
+    # One yaw at the pour pose: the bottle keeps the yaw it had on the table, so the transfer
+    # does not swing the hand round (and spill); 4 IK solutions to find one whose wrist has
+    # room for the tilt.
+    pour: {yaws: 1, ik_solutions: 4}
+    pick: {ik_solutions: 1}

@@ -53,13 +53,16 @@ def test_the_bottle_ends_upright_in_its_region(planned):
 
 
 def test_the_pour_happens_above_the_glass(planned):
-    """During the pour the bottle's mouth stays over the glass's opening and above its rim,
-    and the bottle tilts past horizontal (100 deg) before it comes back upright."""
+    """The bottle starts upright beside the glass; during the pour its mouth stays above the
+    glass's rim and the bottle above the table, and at the full tilt (past horizontal, 100 deg)
+    the mouth is over the glass's opening, low (within 6 cm of the rim), before the bottle
+    comes back upright."""
     run, _ = planned["pick_pour_place"]
     robot = run.spec.robot
     glass = run.spec.object("glass")
     p_glass = glass.X_WO[:3, 3]
     rim = p_glass[2] + glass.shape.length / 2
+    table_top = rim - glass.shape.length
     for solution in run.result.solutions:
         pours = [s for s in solution.sub_trajectories() if s.creator.name == "pour"]
         assert 1 == len(pours)
@@ -67,15 +70,21 @@ def test_the_pour_happens_above_the_glass(planned):
         held = sub.start.state.scene.attachment("bottle")
         q = np.asarray(sub.start.state.q, dtype=float).copy()
         idx = [robot.joint_index(j) for j in sub.trajectory.joint_names]
-        tilts = []
+        tilts, mouths = [], []
         for positions in sub.trajectory.positions:
             q[idx] = positions
             X_WB = frame_pose(robot, q, held.link) @ held.X_LO
             mouth = X_WB[:3, 3] + X_WB[:3, 2] * 0.1  # the top of the 0.2 m bottle
+            bottom = X_WB[:3, 3] - X_WB[:3, 2] * 0.1
 
-            assert math.hypot(*(mouth[:2] - p_glass[:2])) < glass.shape.radius
             assert mouth[2] > rim
+            assert bottom[2] - 0.035 * math.sqrt(max(0.0, 1 - X_WB[2, 2] ** 2)) > table_top
             tilts.append(math.degrees(math.acos(np.clip(X_WB[2, 2], -1.0, 1.0))))
+            mouths.append(mouth)
+        full = mouths[int(np.argmax(tilts))]
+        assert math.hypot(*(full[:2] - p_glass[:2])) < glass.shape.radius
+        assert rim < full[2] < rim + 0.06
+        assert math.hypot(*(mouths[0][:2] - p_glass[:2])) > glass.shape.radius  # beside it
         assert 99.0 < max(tilts) < 101.0
         assert tilts[0] < 0.01 and abs(tilts[-1] - tilts[0]) < 1e-6  # upright, and back
 

@@ -1,6 +1,7 @@
 """The physics replay (tasks.replay): the planned pick-pour-place holds the bottle by friction
-alone and stands it in its region; a grasp without its squeeze fails at the segment where the
-bottle is lost; the same file and seed give the same report."""
+alone, pours the liquid into the glass and stands the bottle in its region; a grasp that does
+not close fails at the segment where the bottle is lost; the same file and seed give the same
+report."""
 
 from __future__ import annotations
 
@@ -15,10 +16,10 @@ from tasks.spec import load_task_spec
 
 SPEC = Path(__file__).resolve().parents[2] / "tasks" / "specs" / "pick_pour_place.yaml"
 
-#: Where the liquid reaches today (docs/replay.md, "Limits"): the plan's top grasp puts the hand
-#: over the bottle's mouth and the pour pivot 0.2 m above the glass, so the spheres leave the
-#: mouth fast and miss it. Raise to 0.9 when the plan pours into the glass.
-LIQUID_IN_GLASS_REACHED = 0.0
+#: Where the liquid reaches (docs/replay.md, "Figures"): the plan pours from beside the glass
+#: with the mouth just inside its near rim and the hand at the bottle's middle; 30 of 30
+#: spheres end in the glass (seeds 0 to 3).
+LIQUID_IN_GLASS_REACHED = 0.9
 
 
 @pytest.fixture(scope="module")
@@ -77,24 +78,17 @@ def _edited(solution_file: Path, folder: Path, edit) -> Path:
     return path
 
 
-@pytest.mark.parametrize(
-    ("variant", "expected"), [("wide open", "lift object"), ("no squeeze", "retreat")]
-)
-def test_a_grasp_without_squeeze_fails_and_names_the_segment(
-    solution_file, tmp_path, variant, expected
-):
-    """Close-gripper targets left wide open: the bottle stays on the table when the hand lifts.
-    The close replayed as a plain position move (no squeeze): the fingers' collision hulls
-    wedge the bottle, it does not come free when the hand opens and is dragged over on the
-    retreat. Either way the verdict names the bottle and the segment."""
+def test_a_grasp_left_open_fails_and_names_the_segment(solution_file, tmp_path):
+    """Close-gripper targets left wide open: the bottle stays on the table when the hand lifts,
+    and the verdict names the bottle and the segment. (A close replayed as a plain position
+    move, no squeeze, holds this plan's side grasp: the fingers' collision hulls wedge the
+    bottle at its middle and free it on release; docs/replay.md, "Limits".)"""
+    expected = "lift object"
 
     def edit(segment: dict) -> None:
-        if variant == "wide open":
-            positions = segment["trajectory"]["positions"]
-            segment["trajectory"]["positions"] = [[0.04] * len(row) for row in positions]
-            segment["trajectory"].pop("velocities", None)
-        else:
-            segment["stage_name"] = "close gripper to a position"
+        positions = segment["trajectory"]["positions"]
+        segment["trajectory"]["positions"] = [[0.04] * len(row) for row in positions]
+        segment["trajectory"].pop("velocities", None)
 
     report = replay_solution(_edited(solution_file, tmp_path, edit), seed=0)
     bottle = report.object("bottle")
