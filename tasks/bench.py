@@ -11,6 +11,9 @@ For each task of ``tasks/specs/`` (``pick_place``, ``pick_pour_place``, ``blocks
   over the stages of each action container, in the ten-solution run;
 - ``symbolic_plans_tried`` and ``feedback_facts``: the plans the feedback loop tried and the facts
   it learned from geometry;
+- ``sim_success``, ``liquid_in_glass`` and ``sim_speed``: the best solution replayed in pybullet
+  (``tamp simulate``): its verdict, the fraction of the liquid that ends in the pour's target, and
+  simulated seconds per wall second;
 - ``dense_check_ok``: the ten-solution file passes ``tamp check`` (dense exact check,
   continuity, limits).
 
@@ -61,9 +64,13 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
         run = run_pipeline(spec, solutions=1, seed=seed)
         firsts.append(run.result.elapsed if run.result else float("inf"))
     ten = run_pipeline(spec, solutions=10, seed=0)
+    from tasks.replay import replay_solution
+
     with tempfile.TemporaryDirectory() as folder:
         path = ten.write(Path(folder) / f"{name}.json")
         report = check_solution_file(path)
+        sim = replay_solution(path, solution=0, seed=0)  # the best solution, in physics
+    in_target = [q.in_target for q in sim.liquid if q.in_target is not None]
     return {
         "first_solution_s": statistics.median(firsts),
         "first_solution_runs_s": firsts,
@@ -74,6 +81,9 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
         "plan": [a.label for a in ten.actions],
         "stage_time_s": _stage_times(ten),
         "dense_check_ok": bool(report),
+        "sim_success": bool(sim),
+        "liquid_in_glass": in_target[0] if in_target else None,
+        "sim_speed": sim.sim_speed,
         "symbolic_plans_tried": len(ten.rounds),
         "feedback_facts": list(ten.learned),
         "dense_check_states": report.states,
@@ -112,7 +122,14 @@ def main(argv: list[str] | None = None) -> int:
             f"{name}: first solution {f['first_solution_s']:.2f} s (median of {args.repeat}), "
             f"10 solutions {f['ten_solutions_s']:.2f} s ({f['solutions']} found), symbolic "
             f"{f['symbolic_plan_s'] * 1000:.1f} ms; stage time by action: {stage}; dense check "
-            f"{'ok' if f['dense_check_ok'] else 'FAILED'}; setup {f['setup_s']:.1f} s"
+            f"{'ok' if f['dense_check_ok'] else 'FAILED'}; physics replay "
+            f"{'ok' if f['sim_success'] else 'FAILED'} ({f['sim_speed']:.1f}x real time"
+            + (
+                f", liquid in glass {f['liquid_in_glass']:.0%}"
+                if f["liquid_in_glass"] is not None
+                else ""
+            )
+            + f"); setup {f['setup_s']:.1f} s"
         )
     if args.json:
         print(json.dumps({"warm_up_s": warm.seconds, "tasks": figures}))
