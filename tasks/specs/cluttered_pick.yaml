@@ -60,6 +60,10 @@ goal:
   - on(bottle, right_region)
 
 planning:
+  actions:
+    # carrying a bottle held from the top at the arm's full acceleration, it slips out of the
+    # fingers in the physics replay (tamp simulate); carried more gently it stays put
+    transfer: {velocity_scale: 0.5, acceleration_scale: 0.3}
   solutions: 1
   timeout: 120
   seed: 0
