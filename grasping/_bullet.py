@@ -13,8 +13,10 @@ import contextlib
 import ctypes
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from types import ModuleType
+
+import numpy as np
 
 __all__ = ["connect_direct", "pybullet"]
 
@@ -61,3 +63,34 @@ def connect_direct() -> int:
     if client < 0:
         raise RuntimeError("pybullet could not start a DIRECT client")
     return client
+
+
+def gear_fingers(
+    body: int,
+    fingers: list[int],
+    open_values: Sequence[float],
+    closed_values: Sequence[float],
+    *,
+    max_force: float,
+    client: int,
+) -> None:
+    """Couple every finger joint of ``body`` to the first with a gear constraint, in the
+    ratio of their travels (open - closed, m): pybullet ignores URDF ``<mimic>``, and two
+    squeezing motors alone leave the pair free to slide sideways together, so a held object
+    walks to one finger's limit. ``max_force`` (N) caps the coupling."""
+    travel = np.asarray(open_values, dtype=float) - np.asarray(closed_values, dtype=float)
+    for joint, ratio in zip(fingers[1:], travel[1:] / travel[0], strict=True):
+        gear = pybullet.createConstraint(
+            body,
+            fingers[0],
+            body,
+            joint,
+            pybullet.JOINT_GEAR,
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            physicsClientId=client,
+        )
+        pybullet.changeConstraint(
+            gear, gearRatio=-float(ratio), maxForce=max_force, erp=0.8, physicsClientId=client
+        )

@@ -164,7 +164,7 @@ class _World:
         opening: float,
         settings: TrialSettings,
     ) -> None:
-        from grasping._bullet import connect_direct, pybullet
+        from grasping._bullet import connect_direct, gear_fingers, pybullet
 
         self.pb = pybullet
         self.client = connect_direct()
@@ -208,26 +208,14 @@ class _World:
         # pybullet ignores <mimic>: couple every finger to the first with a gear constraint, as
         # the hand's mechanism does, so that the squeezed object cannot push both fingers
         # sideways together (each motor alone only caps its own force).
-        travel = np.asarray(gripper.open) - np.asarray(gripper.closed)
-        for joint, ratio in zip(self.fingers[1:], travel[1:] / travel[0], strict=True):
-            gear = pybullet.createConstraint(
-                self.hand,
-                self.fingers[0],
-                self.hand,
-                joint,
-                pybullet.JOINT_GEAR,
-                [1.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0],
-                physicsClientId=cid,
-            )
-            pybullet.changeConstraint(
-                gear,
-                gearRatio=-float(ratio),
-                maxForce=settings.hand_force,
-                erp=0.8,
-                physicsClientId=cid,
-            )
+        gear_fingers(
+            self.hand,
+            self.fingers,
+            gripper.open,
+            gripper.closed,
+            max_force=settings.hand_force,
+            client=cid,
+        )
         p_IG, quat_IG_xyzw = pose_to_pybullet(self.X_IG)
         p_WG, quat_WG_xyzw = pose_to_pybullet(X_WG)
         self.constraint = pybullet.createConstraint(

@@ -19,13 +19,10 @@ domain ``symbolic/domains/manipulation.pddl``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numpy as np
-
+from stages.builtin.generate_place_pose import lowest_offset, over_support, support_top
 from tamp.core.scene import Scene, WorldObject
-from tamp.core.shapes import Box, Cylinder
 
 __all__ = ["CONTACT_TOLERANCE", "SymbolicState", "scene_facts", "symbolic_problem"]
 
@@ -48,27 +45,9 @@ class SymbolicState:
         return ["(" + " ".join((p, *a)) + ")" for p, a in self.facts]
 
 
-def _top(obj: WorldObject) -> float:
-    from stages.builtin.generate_place_pose import support_top
-
-    return support_top(obj)
-
-
 def _bottom(obj: WorldObject) -> float:
-    from stages.builtin.generate_place_pose import lowest_offset
-
+    """Height (m, world z) of the object's lowest point."""
     return float(obj.X_WO[2, 3] - lowest_offset(obj.shape, obj.X_WO[:3, :3]))
-
-
-def _over(support: WorldObject, p_W: np.ndarray) -> bool:
-    """Whether the vertical through ``p_W`` meets the support's footprint."""
-    p_S = support.X_WO[:3, :3].T @ (np.asarray(p_W, dtype=float) - support.X_WO[:3, 3])
-    shape = support.shape
-    if isinstance(shape, Box):
-        return bool(abs(p_S[0]) <= shape.size[0] / 2 and abs(p_S[1]) <= shape.size[1] / 2)
-    if isinstance(shape, Cylinder):
-        return bool(math.hypot(p_S[0], p_S[1]) <= shape.radius)
-    return bool(math.hypot(p_S[0], p_S[1]) <= shape.bounding_radius())
 
 
 def scene_facts(spec, scene: Scene | None = None) -> SymbolicState:
@@ -104,10 +83,10 @@ def scene_facts(spec, scene: Scene | None = None) -> SymbolicState:
         for s in places:
             if s == name:
                 continue
-            gap = abs(bottom - _top(in_world[s]))
+            gap = abs(bottom - support_top(in_world[s]))
             if (
                 gap <= CONTACT_TOLERANCE
-                and _over(in_world[s], p)
+                and over_support(in_world[s], p)
                 and (best is None or gap < best[0])
             ):
                 best = (gap, s)

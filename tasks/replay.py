@@ -332,7 +332,7 @@ class _World:
         rng: np.random.Generator,
         gui: bool,
     ) -> None:
-        from grasping._bullet import connect_direct, pybullet
+        from grasping._bullet import connect_direct, gear_fingers, pybullet
 
         pb = self.pb = pybullet
         self.settings = settings
@@ -374,26 +374,14 @@ class _World:
         # the hand's mechanism does. Without it two equal squeezing motors leave the pair free
         # to slide sideways together, and the held object walks to one finger's limit.
         fingers = [self.joint[n] for n in self.ee.gripper_joints]
-        travel = np.asarray(self.ee.open) - np.asarray(self.ee.closed)
-        for joint, ratio in zip(fingers[1:], travel[1:] / travel[0], strict=True):
-            gear = pb.createConstraint(
-                self.robot,
-                fingers[0],
-                self.robot,
-                joint,
-                pb.JOINT_GEAR,
-                [1.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0],
-                physicsClientId=cid,
-            )
-            pb.changeConstraint(
-                gear,
-                gearRatio=-float(ratio),
-                maxForce=10.0 * float(self.ee.max_grasp_force),
-                erp=0.8,
-                physicsClientId=cid,
-            )
+        gear_fingers(
+            self.robot,
+            fingers,
+            self.ee.open,
+            self.ee.closed,
+            max_force=10.0 * float(self.ee.max_grasp_force),
+            client=cid,
+        )
         for name in self.ee.links:
             pb.changeDynamics(
                 self.robot,

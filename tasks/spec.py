@@ -38,6 +38,7 @@ from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder, Mesh, Shape, Sphere
 from tamp.core.transforms import make_pose, rotation_about, rotation_from_rpy
 from tamp.core.yaml_io import LineDict, load_yaml
+from tamp.core.yaml_io import where as yaml_where
 from tamp.errors import InputError
 from tasks.schema import json_schema, markdown_reference, nearest, validate
 from tasks.spec_schema import (
@@ -313,10 +314,7 @@ class _Loc:
         self.path = path
 
     def error(self, message: str, mapping: Any, key: str, key_path: str) -> InputError:
-        line = mapping.line_of(key) if isinstance(mapping, LineDict) else 0
-        where = (
-            f"{self.path.name}:{line} ({key_path})" if line else f"{self.path.name} ({key_path})"
-        )
+        where = yaml_where(self.path, mapping, key, key_path)
         return InputError(message, where=where)
 
 

@@ -244,22 +244,20 @@ _MOTION = Fields(
     name="motion",
 )
 
+
+def _distance_range(description: str, default: tuple[float, float]) -> Field:
+    """A ``[min, max]`` distance option of a straight-line motion (m)."""
+    return Field(Vector(2, _NON_NEGATIVE), description, default=list(default), unit="m")
+
+
 _PICK = Fields(
     {
         "grasps": Field(_COUNT, "grasps taken from the database per object, best first", default=8),
         "ik_solutions": Field(_COUNT, "IK solutions per grasp", default=2),
-        "approach": Field(
-            Vector(2, _NON_NEGATIVE),
-            "[min, max] approach distance along the tool axis",
-            default=[0.05, 0.1],
-            unit="m",
+        "approach": _distance_range(
+            "[min, max] approach distance along the tool axis", (0.05, 0.1)
         ),
-        "lift": Field(
-            Vector(2, _NON_NEGATIVE),
-            "[min, max] lift distance, straight up",
-            default=[0.05, 0.1],
-            unit="m",
-        ),
+        "lift": _distance_range("[min, max] lift distance, straight up", (0.05, 0.1)),
         "from_above": Field(
             Bool(),
             "only grasps that approach within 30 deg of straight down (small objects placed low)",
@@ -281,18 +279,8 @@ _PLACE = Fields(
             "drawn in, with the support's top (default: the whole top, 5 cm from its edges)",
             unit="m",
         ),
-        "lower": Field(
-            Vector(2, _NON_NEGATIVE),
-            "[min, max] lowering distance, straight down",
-            default=[0.03, 0.1],
-            unit="m",
-        ),
-        "retreat": Field(
-            Vector(2, _NON_NEGATIVE),
-            "[min, max] retreat distance along the tool axis",
-            default=[0.05, 0.1],
-            unit="m",
-        ),
+        "lower": _distance_range("[min, max] lowering distance, straight down", (0.03, 0.1)),
+        "retreat": _distance_range("[min, max] retreat distance along the tool axis", (0.05, 0.1)),
         "clearance": Field(
             _NON_NEGATIVE, "gap between the placed object and its support", default=0.001, unit="m"
         ),

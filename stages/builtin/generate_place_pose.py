@@ -20,7 +20,7 @@ from tamp.core.shapes import Box, Cylinder, Mesh, Shape, Sphere
 from tamp.core.transforms import as_pose, rotation_about
 from tamp.errors import InputError
 
-__all__ = ["GeneratePlacePose", "lowest_offset", "support_top"]
+__all__ = ["GeneratePlacePose", "lowest_offset", "over_support", "support_top"]
 
 
 def lowest_offset(shape: Shape, R_WO: np.ndarray) -> float:
@@ -47,7 +47,7 @@ def support_top(obj: WorldObject) -> float:
     return float(obj.X_WO[2, 3] + lowest_offset(obj.shape, flipped))
 
 
-def _over(obj: WorldObject, p_W: np.ndarray) -> bool:
+def over_support(obj: WorldObject, p_W: np.ndarray) -> bool:
     """Whether the vertical through ``p_W`` meets the support's footprint (box or cylinder
     about its z axis; other shapes: its bounding radius)."""
     p_S = obj.X_WO[:3, :3].T @ (p_W - obj.X_WO[:3, 3])
@@ -206,7 +206,7 @@ class GeneratePlacePose(MonitoringGenerator):
         skipped = []
         n_yaw = self._yaws(shape)
         for position in self._positions(scene):
-            if support is not None and not _over(scene.object(support), position):
+            if support is not None and not over_support(scene.object(support), position):
                 skipped.append(f"({position[0]:.3f}, {position[1]:.3f})")
                 continue
             for k in range(n_yaw):
