@@ -86,6 +86,10 @@ def _top_k_plans(
     costs = space.costs
     expanded = generated = dead_ends = 0
     status: SearchStatus | None = None
+    actions = space.actions
+    # One ground action per disjunct of a precondition: several with the same name and
+    # arguments may lead to the same state; a path takes each such step once.
+    label = [(a.name, a.args) for a in actions]
     while open_list:
         _f, _h, _c, node = heapq.heappop(open_list)
         state, g, _parent, _action = node
@@ -106,11 +110,16 @@ def _top_k_plans(
         expansions[state] = count + 1
         expanded += 1
         on_path = _path_states(node)
+        seen: set[tuple] = set()
         for a in applicable(state):
             child = successor(state, a)
             generated += 1
             if child in on_path:
                 continue
+            step = (label[a], child)
+            if step in seen:
+                continue
+            seen.add(step)
             h = h_cache.get(child)
             if h is None:
                 h = heuristic(child)

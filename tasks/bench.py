@@ -1,10 +1,12 @@
 """``tamp bench tasks [--tasks a,b] [--repeat N] [--json]``: the task specs planned end to end.
 
-For each task of ``tasks/specs/`` (``pick_place``, ``pick_pour_place``, ``blocks_sussman`` and
-``cluttered_pick`` by default):
+For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place``,
+``blocks_sussman``, ``cluttered_pick``, ``sort_bottles``, ``nonmonotonic``, ``hanoi3`` and
+``wash_and_store``):
 
-- ``first_solution_s``: ``Task.plan``'s wall-clock time to the first complete solution
-  (the median of ``--repeat`` runs, each with its own seed 0, 1, ...);
+- ``first_solution_s``: the planning time to the first complete solution: every feedback
+  round's ``Task.plan`` and symbolic search (the median of ``--repeat`` runs, each with its own
+  seed 0, 1, ...);
 - ``ten_solutions_s``: the time to ten solutions (one run, seed 0) and ``solutions`` found;
 - ``symbolic_plan_s``: the symbolic search;
 - ``stage_time_s``: compute time by action kind (transit and pick, pour, place ...), summed
@@ -20,7 +22,7 @@ For each task of ``tasks/specs/`` (``pick_place``, ``pick_pour_place``, ``blocks
 The kernels are compiled (:func:`tamp.warmup.warm_up`) and the grasp database is filled
 before any clock starts; the output says how long that took. Targets (issue 14, warm, on a
 2-core machine): pick_pour_place ``first_solution_s`` <= 2 and ``ten_solutions_s`` <= 10;
-pick_place ``first_solution_s`` <= 0.5.
+pick_place ``first_solution_s`` <= 0.5; issue 17: every task's ``first_solution_s`` <= 10.
 """
 
 from __future__ import annotations
@@ -35,10 +37,19 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["main", "measure_task"]
+__all__ = ["main", "measure_task", "planning_s"]
 
 SPECS_DIR = Path(__file__).resolve().parent / "specs"
-DEFAULT_TASKS = ("pick_place", "pick_pour_place", "blocks_sussman", "cluttered_pick")
+DEFAULT_TASKS = (
+    "pick_place",
+    "pick_pour_place",
+    "blocks_sussman",
+    "cluttered_pick",
+    "sort_bottles",
+    "nonmonotonic",
+    "hanoi3",
+    "wash_and_store",
+)
 
 
 def _stage_times(run: Any) -> dict[str, float]:
@@ -47,6 +58,13 @@ def _stage_times(run: Any) -> dict[str, float]:
         total = sum(s.compute_time for s in action.stage.children)  # each counts its own
         out[action.kind] = out.get(action.kind, 0.0) + total
     return out
+
+
+def planning_s(run: Any) -> float:
+    """Seconds of planning a pipeline run took: every feedback round's ``Task.plan`` and the
+    symbolic searches (setup, which is outside every budget, not counted)."""
+    stages_s = sum(float(r.get("planning_s", 0.0)) for r in run.rounds)
+    return stages_s + float(run.setup.get("symbolic_s", 0.0))
 
 
 def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
@@ -62,7 +80,7 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
     firsts = []
     for seed in range(repeat):
         run = run_pipeline(spec, solutions=1, seed=seed)
-        firsts.append(run.result.elapsed if run.result else float("inf"))
+        firsts.append(planning_s(run) if run.result else float("inf"))
     ten = run_pipeline(spec, solutions=10, seed=0)
     from tasks.replay import replay_solution
 
@@ -74,7 +92,7 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
     return {
         "first_solution_s": statistics.median(firsts),
         "first_solution_runs_s": firsts,
-        "ten_solutions_s": ten.result.elapsed,
+        "ten_solutions_s": planning_s(ten),
         "solutions": len(ten.result.solutions),
         "best_cost_s": ten.result.costs[0] if ten.result.costs else None,
         "symbolic_plan_s": ten.symbolic.seconds,

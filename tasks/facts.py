@@ -11,6 +11,13 @@ roles and regions:
 - ``(filled c)``: container ``c`` holds liquid;
 - ``(stackable o)``: ``o`` may carry another object;
 - ``(part-of r s)``: region ``r`` lies on support ``s``;
+- ``(exclusive r)``: at most one object stands directly in region ``r`` (the spec says so),
+  and ``(full r)`` when one does;
+- ``(fits-on o u)``: movable ``o``'s footprint is no larger than stackable ``u``'s top (the
+  radius of the smallest vertical cylinder about each centre that holds its footprint, with
+  :data:`FIT_TOLERANCE`): ``o`` may be stacked on ``u``, not a larger block on a smaller one;
+- ``(washer s)``: support ``s`` washes what stands on it (``washes: true``): its regions
+  (the washer's slots) when it has any, else the whole support;
 - ``(blocked c)``: a fixed container (it can be poured into, never picked).
 
 :func:`symbolic_problem` writes the PDDL problem of a spec's goal in that state, for the
@@ -19,15 +26,47 @@ domain ``symbolic/domains/manipulation.pddl``.
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from stages.builtin.generate_place_pose import lowest_offset, over_support, support_top
 from tamp.core.scene import Scene, WorldObject
+from tamp.core.shapes import Box, Cylinder, Sphere
 
-__all__ = ["CONTACT_TOLERANCE", "SymbolicState", "scene_facts", "symbolic_problem"]
+__all__ = [
+    "CONTACT_TOLERANCE",
+    "FIT_TOLERANCE",
+    "SymbolicState",
+    "footprint_radius",
+    "scene_facts",
+    "symbolic_problem",
+]
 
 #: How far (m) an object's lowest point may be from a support's top to stand on it.
 CONTACT_TOLERANCE = 0.01
+#: How much (m) larger an object's footprint may be than the top it is stacked on.
+FIT_TOLERANCE = 0.002
+
+
+def footprint_radius(obj: WorldObject) -> float:
+    """Radius (m) of the smallest vertical cylinder about the object's origin that holds its
+    horizontal footprint (world xy) as it stands."""
+    shape, R = obj.shape, obj.X_WO[:3, :3]
+    if isinstance(shape, Box):
+        half = np.asarray(shape.size, dtype=float) / 2.0
+        corners = np.array(list(itertools.product(*[(-h, h) for h in half]))) @ R.T
+        return float(np.hypot(corners[:, 0], corners[:, 1]).max())
+    if isinstance(shape, Cylinder):
+        a = abs(float(R[2, 2]))
+        if a > 1.0 - 1e-6:  # upright: a disc of its radius
+            return float(shape.radius)
+        return float(math.hypot(shape.radius, shape.length / 2.0))
+    if isinstance(shape, Sphere):
+        return float(shape.radius)
+    return float(shape.bounding_radius())
 
 
 @dataclass(frozen=True)
@@ -66,11 +105,17 @@ def scene_facts(spec, scene: Scene | None = None) -> SymbolicState:
             objects.append((o.name, "movable"))
         elif o.role == "support":
             objects.append((o.name, "surface"))
+            if o.washes and not any(r.support == o.name for r in spec.regions):
+                facts.add(("washer", (o.name,)))
         if o.stackable and (o.movable or o.role == "container"):
             facts.add(("stackable", (o.name,)))
     for r in spec.regions:
         objects.append((r.name, "surface"))
         facts.add(("part-of", (r.name, r.support)))
+        if r.exclusive:
+            facts.add(("exclusive", (r.name,)))
+        if info[r.support].washes:
+            facts.add(("washer", (r.name,)))
 
     in_world = {name: scene.object(name) for name in scene.objects}
     places = [n for n in in_world if n in info and (info[n].role == "support" or info[n].stackable)]
@@ -98,6 +143,8 @@ def scene_facts(spec, scene: Scene | None = None) -> SymbolicState:
         for r in spec.regions:
             if r.support == support and r.contains(p):
                 facts.add(("on", (name, r.name)))
+                if r.exclusive:
+                    facts.add(("full", (r.name,)))
     for name, _ in objects:
         kind = dict(objects)[name]
         if kind in ("movable", "container") and name not in set(under.values()):
@@ -110,6 +157,16 @@ def scene_facts(spec, scene: Scene | None = None) -> SymbolicState:
     for o in spec.objects:
         if o.holds == "liquid":
             facts.add(("filled", (o.name,)))
+    radius = {
+        n: footprint_radius(in_world[n])
+        for n in in_world
+        if n in info and (info[n].movable or info[n].role == "container")
+    }
+    stackable = [n for n in radius if ("stackable", (n,)) in facts]
+    for o_name in radius:
+        for u_name in stackable:
+            if o_name != u_name and radius[o_name] <= radius[u_name] + FIT_TOLERANCE:
+                facts.add(("fits-on", (o_name, u_name)))
     return SymbolicState(tuple(sorted(objects)), tuple(sorted(facts)))
 
 

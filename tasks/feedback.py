@@ -1,19 +1,26 @@
 """Geometric feedback to the symbolic planner: why an action failed, as facts.
 
 When the stage tree of a symbolic plan finds no solution, :func:`diagnose` reads the failures
-of the first action that found nothing and turns them into facts of the manipulation domain:
+of the first action that found nothing and turns them into facts of the manipulation domain
+(``symbolic/domains/manipulation.pddl``), added to the start state of the next symbolic plan:
 
 - a pick of ``A`` whose grasps collide with a movable object ``B`` (grasp IK, approach, the
-  transit to the grasp): ``(obstructs B A)`` for the object named most often, so the next plan
-  moves ``B`` first;
+  transit to the grasp), for the object named most often: ``(obstructs-from B R A)`` when ``B``
+  stands in region ``R`` then (``B`` blocks ``A`` whenever it is in ``R``: a plan that moves
+  ``B`` away and must put it back does so after ``A``), and ``(obstructs B A)`` when ``B``
+  stands there at the start (or when it stands in no region: moving it anywhere clears it);
 - a pick of ``A`` that fails for any other reason (out of reach, IK everywhere):
   ``(blocked A)``;
-- a place or stack of ``A`` on ``S`` whose place poses all fail (``S`` is full, out of reach,
-  in the way): ``(cannot-place A S)``.
+- a place or stack of ``A`` on ``S`` whose place poses collide with a movable ``B`` that stands
+  on ``S`` then: ``(occupies B S)`` (``S`` has no room while ``B`` is on it), with ``(full S)``
+  when ``B`` stands there at the start;
+- any other place or stack of ``A`` on ``S`` whose place poses all fail (out of reach, in the
+  way of something fixed, too large): ``(cannot-place A S)``.
 
-Each finding carries its reason in words, for the record and the explanation. Failure comments
-name colliding pairs as ``a - b`` (``all 2 IK solution(s) in collision: panda_link5 - box``);
-that is what is read here.
+Where an object stands when the action runs is read from the plan: its last place or stack
+before the action, else the start state. Each finding carries its reason in words, for the
+record and the explanation. Failure comments name colliding pairs as ``a - b`` (``all 2 IK
+solution(s) in collision: panda_link5 - box``); that is what is read here.
 """
 
 from __future__ import annotations
@@ -23,17 +30,20 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Finding", "diagnose"]
+__all__ = ["Finding", "diagnose", "where_stands"]
 
 _PAIR = re.compile(r"([A-Za-z0-9_\-]+) - ([A-Za-z0-9_\-]+)")
 
 
 @dataclass(frozen=True)
 class Finding:
-    """A fact learned from geometry (PDDL, ``(obstructs b a)``) and why (words)."""
+    """A fact learned from geometry (PDDL, ``(obstructs b a)``) and why (words). ``also``:
+    facts that hold at the start because of it (``(full s)`` for an object that occupies
+    ``s`` from the start), added with it."""
 
     fact: str
     reason: str
+    also: tuple[str, ...] = ()
 
 
 def _failures_under(stage: Any) -> list[str]:
@@ -61,6 +71,27 @@ def _first_failed(run: Any) -> Any:
     return None
 
 
+def where_stands(run: Any, obj: str, before: int) -> tuple[str | None, bool]:
+    """Where ``obj`` stands when action ``before`` (1-based) of ``run``'s plan starts: the
+    surface of its last place or stack before it (the most specific: a region rather than the
+    table it is part of), else where it stands at the start; and whether that is its start
+    place (it was not moved before)."""
+    for action in reversed(run.actions[: before - 1]):
+        if action.step.name in ("place", "stack") and action.step.args[0] == obj:
+            return action.step.args[1], False
+        if action.step.name in ("pick", "unstack") and action.step.args[0] == obj:
+            return None, False  # picked and not put down: held
+    state = run.symbolic.state if run.symbolic is not None else None
+    if state is None:
+        return None, True
+    regions = {r.name for r in run.spec.regions}
+    under = [a[1] for p, a in state.facts if p == "on" and a[0] == obj]
+    in_region = [s for s in under if s in regions]
+    if in_region:
+        return in_region[0], True
+    return (under[0] if under else None), True
+
+
 def diagnose(run: Any) -> list[Finding]:
     """Facts that explain why ``run`` (a :class:`~tasks.pipeline.PipelineResult` without a
     solution) failed; empty when nothing can be said."""
@@ -71,23 +102,41 @@ def diagnose(run: Any) -> list[Finding]:
     movable = {o.name for o in spec.objects if o.movable}
     kind, args = action.step.name, action.step.args
     comments = _failures_under(action.stage)
+    regions = {r.name for r in spec.regions}
     if kind in ("pick", "unstack"):
         target = args[0]
         named = _named_objects(comments, movable, target)
         if named:
             blocker, count = named.most_common(1)[0]
-            return [
-                Finding(
-                    f"(obstructs {blocker} {target})",
-                    f"{count} failure(s) of {action.label} collide with {blocker}",
-                )
-            ]
+            why = f"{count} failure(s) of {action.label} collide with {blocker}"
+            place, at_start = where_stands(run, blocker, action.index)
+            if place in regions:
+                return [
+                    Finding(
+                        f"(obstructs-from {blocker} {place} {target})",
+                        f"{why}, which stands in {place}",
+                        (f"(obstructs {blocker} {target})",) if at_start else (),
+                    )
+                ]
+            return [Finding(f"(obstructs {blocker} {target})", why)]
         why = comments[0] if comments else "no grasp could be reached"
         return [Finding(f"(blocked {target})", f"{action.label}: {why}")]
     if kind in ("place", "stack"):
+        obj, where = args[0], args[1]
+        named = _named_objects(comments, movable, obj)
+        for blocker, _count in named.most_common():
+            place, at_start = where_stands(run, blocker, action.index)
+            if place == where:
+                return [
+                    Finding(
+                        f"(occupies {blocker} {where})",
+                        f"{action.label}: {sum(named.values())} place pose(s) collide with "
+                        f"{blocker}, which stands on {where}",
+                        (f"(full {where})",) if at_start else (),
+                    )
+                ]
         why = comments[0] if comments else "no place pose could be reached"
-        named = _named_objects(comments, movable, args[0])
         if named:
             why = f"{sum(named.values())} place pose(s) collide with {', '.join(sorted(named))}"
-        return [Finding(f"(cannot-place {args[0]} {args[1]})", f"{action.label}: {why}")]
+        return [Finding(f"(cannot-place {obj} {where})", f"{action.label}: {why}")]
     return []

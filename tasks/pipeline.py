@@ -18,6 +18,7 @@
               beside the target on the robot's side, ``clearance`` from it; ComputeIK), then
               Pour: tilt about a pivot chosen so the mouth ends just inside the target's near
               rim, hold, tilt back
+   wash       ``wait clear of the washer`` (MoveTo a named pose) while the washer runs
    ========== =============================================================================
 
    Each action is a serial container named ``"<k> <action> <args>"``, so a failure's stage path
@@ -33,10 +34,12 @@ result, and writes the solution file with the plan, the action of each stage and
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import logging
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -93,6 +96,13 @@ class SymbolicResult:
     problem_text: str
     seconds: float
     algorithm: str
+    #: every plan expanded (``planning.symbolic.alternatives``), cheapest first; the first is
+    #: ``plan``
+    alternatives: tuple[Plan, ...] = ()
+
+    @property
+    def plans(self) -> tuple[Plan, ...]:
+        return self.alternatives or (self.plan,)
 
 
 @dataclass(frozen=True)
@@ -102,6 +112,8 @@ class ActionRecord:
     index: int
     step: PlanStep
     stage: Any
+    #: which of the symbolic plans expanded as alternatives (0: the first)
+    branch: int = 0
 
     @property
     def kind(self) -> str:
@@ -131,6 +143,16 @@ class PipelineResult:
     rounds: list[dict[str, Any]] = field(default_factory=list)
     #: facts learned from geometry in force for this plan
     learned: tuple[str, ...] = ()
+    #: why the feedback loop ended without a solution (every round's lesson), if it did
+    ending: str = ""
+    #: the actions of every plan expanded as alternatives (``actions`` is the one that solved)
+    all_actions: tuple[ActionRecord, ...] = ()
+
+    def branches(self) -> list[tuple[ActionRecord, ...]]:
+        """The actions of each symbolic plan in the stage tree, in order."""
+        records = self.all_actions or self.actions
+        count = 1 + max((a.branch for a in records), default=0)
+        return [tuple(a for a in records if a.branch == b) for b in range(count)]
 
     def __bool__(self) -> bool:
         return bool(self.result)
@@ -143,7 +165,7 @@ class PipelineResult:
         """The action whose container holds ``stage`` (None for the start)."""
         s = stage
         while s is not None:
-            for a in self.actions:
+            for a in self.all_actions or self.actions:
                 if a.stage is s:
                     return a
             s = getattr(s, "parent", None)
@@ -155,12 +177,13 @@ class PipelineResult:
         out = []
         for solution in self.result.solutions:
             state = scene_facts(self.spec, solution.end.state.scene)
-            # (poured is an event, not a state the scene shows: only the stage tree knows it)
+            # (poured and clean are events, not states the scene shows: only the stage tree
+            # knows them)
             out.append(
                 all(
                     state.holds(g.predicate, *g.args) == g.positive
                     for g in self.spec.goal
-                    if g.predicate != "poured"
+                    if g.predicate not in ("poured", "clean")
                 )
             )
         return out
@@ -169,11 +192,14 @@ class PipelineResult:
         """Why planning found nothing, naming the action, the stage and the reason."""
         if self.result:
             return ""
+        if self.ending:
+            return self.ending
         text = str(self.result.explanation) if self.result.explanation is not None else ""
         text = text or f"no solution ({self.result.reason.value})"
-        for a in self.actions:  # name the action whose stages failed first
+        for a in self.all_actions or self.actions:  # name the action that failed first
             if f"'{a.stage.path}/" in text or f"'{a.stage.path}'" in text:
-                return f"action {a.index} {a.label} failed: {text}"
+                plan = f"plan {a.branch + 1}, " if len(self.branches()) > 1 else ""
+                return f"{plan}action {a.index} {a.label} failed: {text}"
         return text
 
     def pipeline_record(self) -> dict[str, Any]:
@@ -200,6 +226,16 @@ class PipelineResult:
                     }
                     for a in self.actions
                 ],
+                "alternatives": [
+                    {
+                        "plan": [a.label for a in branch],
+                        "stages": [stage_ids.get(id(a.stage)) for a in branch],
+                        "solved": bool(branch) and bool(branch[-1].stage.solutions),
+                    }
+                    for branch in self.branches()
+                ]
+                if len(self.branches()) > 1
+                else [],
             },
             "goal_holds": self.goal_holds(),
             "rounds": self.rounds,
@@ -248,22 +284,50 @@ class _HtnAnswer:
         return bool(self.status)
 
 
+def _file_key(name: str) -> tuple[str, int]:
+    path = domain_file(name)
+    return str(path), path.stat().st_mtime_ns
+
+
+@functools.lru_cache(maxsize=4)
+def _parsed_domain(key: tuple[str, int]) -> Any:
+    path = Path(key[0])
+    return parse_domain(path.read_text(encoding="utf-8"), file=str(path))
+
+
+def _manipulation_domain() -> Any:
+    """The manipulation domain, parsed once per process (again if its file changes)."""
+    return _parsed_domain(_file_key("manipulation.pddl"))
+
+
+@functools.lru_cache(maxsize=4)
+def _parsed_methods(key: tuple[str, int], domain_key: tuple[str, int]) -> Any:
+    from symbolic import load_methods
+
+    return load_methods(Path(key[0]), _parsed_domain(domain_key))
+
+
+def _manipulation_methods() -> Any:
+    """The manipulation domain's HTN methods, read once per process (loading them took
+    13-16 ms, longer than the HTN planning itself)."""
+    return _parsed_methods(_file_key("manipulation_methods.yaml"), _file_key("manipulation.pddl"))
+
+
 def plan_symbolic(spec: TaskSpec, *, extra_facts: Sequence[str] = ()) -> SymbolicResult:
     """Plan the order of actions for ``spec``'s goal from its start scene. Raises
     InfeasibleError when the goal cannot be reached symbolically (or the search ran out)."""
-    domain_path = domain_file("manipulation.pddl")
-    domain = parse_domain(domain_path.read_text(encoding="utf-8"), file=str(domain_path))
+    domain = _manipulation_domain()
     state = scene_facts(spec)
-    text = symbolic_problem(spec, state, tuple(extra_facts))
+    text = symbolic_problem(spec, state, (*(f.pddl() for f in spec.facts), *tuple(extra_facts)))
     problem = parse_problem(text, domain, file=f"{spec.path.name} (derived problem)")
     options = spec.planning["symbolic"]
     limits = SearchLimits(time_s=options["time_limit"])
     t0 = time.perf_counter()
     result: Any = None
     if options["htn"]:
-        from symbolic import HtnPlanner, load_methods, validate_plan
+        from symbolic import HtnPlanner, validate_plan
 
-        methods = load_methods(domain_file("manipulation_methods.yaml"), domain)
+        methods = _manipulation_methods()
         result = HtnPlanner(domain, problem, methods).plan(limits=limits)
         if result and not validate_plan(domain, problem, result.plan.steps):
             log.warning("%s: the HTN plan does not validate; searching instead", spec.name)
@@ -272,8 +336,18 @@ def plan_symbolic(spec: TaskSpec, *, extra_facts: Sequence[str] = ()) -> Symboli
             result = _HtnAnswer(result.status, result.plan, "htn")
         elif result is not None:
             log.info("%s: the HTN methods found no plan (%s); searching", spec.name, result.status)
+    planner = None
     if not result:
-        result = Planner(domain, problem).plan(search=options["search"], limits=limits)
+        planner = Planner(domain, problem)
+        result = planner.plan(search=options["search"], limits=limits)
+    alternatives: tuple[Plan, ...] = ()
+    if result and options["alternatives"] > 1:
+        planner = planner or Planner(domain, problem)
+        remaining = max(options["time_limit"] - (time.perf_counter() - t0), 1e-3)
+        top = planner.top_k(options["alternatives"], limits=SearchLimits(time_s=remaining))
+        first = result.plan
+        others = [p for p in top.plans if p.steps != first.steps]
+        alternatives = (first, *others[: options["alternatives"] - 1])
     seconds = time.perf_counter() - t0
     if not result:
         facts = " ".join(state.pddl_facts())
@@ -282,7 +356,7 @@ def plan_symbolic(spec: TaskSpec, *, extra_facts: Sequence[str] = ()) -> Symboli
             f"symbolically ({result.status.value}); the start scene gives: {facts}"
         )
     assert result.plan is not None
-    return SymbolicResult(result.plan, state, text, seconds, str(result.algorithm))
+    return SymbolicResult(result.plan, state, text, seconds, str(result.algorithm), alternatives)
 
 
 # ================================================================================ expansion
@@ -546,6 +620,16 @@ class _Builder:
         place = self.place_stage("place", obj, where)
         return _serial(f"{k} {verb} {obj} on {where}", transfer, place)
 
+    def wash(self, k: int, obj: str, washer: str) -> SerialContainer:
+        """The robot's part of a wash: the arm moves clear of the washer (to the named pose
+        ``planning.actions.wash.wait``) while it runs; the symbolic state records the object
+        clean."""
+        from stages.builtin import MoveTo
+
+        o = self.options("wash")
+        wait = MoveTo("wait clear of the washer", o["wait"], _sampling(self.options("transit")))
+        return _serial(f"{k} wash {obj} in {washer}", wait)
+
     def pour(self, k: int, held: str, target: str) -> SerialContainer:
         if held not in self.holding_stage:
             raise InputError(f"action {k}: {held!r} is poured but no earlier pick holds it")
@@ -608,17 +692,23 @@ def _stands_on(spec: TaskSpec, state: SymbolicState) -> dict[str, str]:
 
 
 def build_task(
-    spec: TaskSpec, plan: Plan | None, grasps: Mapping[str, Sequence[Any]]
+    spec: TaskSpec, plan: Plan | Sequence[Plan] | None, grasps: Mapping[str, Sequence[Any]]
 ) -> tuple[Task, tuple[ActionRecord, ...], Any]:
     """The stage tree for ``spec``: of ``plan`` (see the module docstring), or the spec's own
     explicit ``stages`` when ``plan`` is None; the action record of each step and the start
-    state. ``grasps`` maps each movable object to its grasps."""
+    state. ``grasps`` maps each movable object to its grasps.
+
+    Several plans become a tree of alternatives: the first steps they share once, then an
+    Alternatives container (``alternatives after <k>``) with one serial container per next step
+    (``plan <i>`` / ``plans <i>, <j>``), and so on. Every solution comes from one of the plans,
+    cheapest first; the records say which (``branch``; a shared action has a record per plan)."""
     robot = spec.robot
     start = spec.start_state()
     task = Task(spec.name)
     set_robot(task, robot)
+    stands_on = _stands_on(spec, scene_facts(spec))
     builder = _Builder(spec, grasps)
-    builder.stands_on = _stands_on(spec, scene_facts(spec))
+    builder.stands_on = dict(stands_on)
     if plan is None:
         if spec.stages is None:
             raise InputError(f"{spec.path.name}: no symbolic plan and no stage tree to build")
@@ -629,24 +719,91 @@ def build_task(
         return task, (), start
     current = CurrentState("start", start)
     task.add(current)
+    plans = [plan] if isinstance(plan, Plan) else list(plan)
+    if len(plans) == 1:
+        builder.last_scene_stage = current
+        return task, _add_actions(task, builder, plans[0], start), start
     builder.last_scene_stage = current
+    records: list[ActionRecord] = []
+    _add_plan_tree(task, builder, list(enumerate(plans)), 0, start, records)
+    return task, tuple(records), start
+
+
+def _copy_builder(builder: _Builder) -> _Builder:
+    """A builder that goes on from where ``builder`` is, on its own (for one alternative)."""
+    return dataclasses.replace(
+        builder,
+        holding_stage=dict(builder.holding_stage),
+        stands_on=dict(builder.stands_on),
+        by_name=dict(builder.by_name),
+    )
+
+
+def _add_plan_tree(
+    parent: Any,
+    builder: _Builder,
+    plans: list[tuple[int, Plan]],
+    depth: int,
+    start: Any,
+    records: list[ActionRecord],
+) -> None:
+    """Add several plans (``(branch, plan)``, sharing their first ``depth`` steps) to
+    ``parent`` as a tree: the steps they still share once, then an Alternatives container with
+    one serial container per next step, each going on with the plans that take it. A prefix
+    that several plans share is solved once."""
+    while True:
+        nexts = {p.steps[depth] for _, p in plans if len(p.steps) > depth}
+        if len(nexts) != 1 or any(len(p.steps) <= depth for _, p in plans):
+            break
+        step = plans[0][1].steps[depth]
+        stage = _action_stage(builder, depth + 1, step, start)
+        parent.add(stage)
+        records.extend(ActionRecord(depth + 1, step, stage, b) for b, _ in plans)
+        depth += 1
+    if all(len(p.steps) <= depth for _, p in plans):
+        return
+    from stages import Alternatives
+
+    groups: dict[PlanStep, list[tuple[int, Plan]]] = {}
+    for b, p in plans:
+        if len(p.steps) > depth:  # (a plan never ends where another goes on: it would stop)
+            groups.setdefault(p.steps[depth], []).append((b, p))
+    alternatives = Alternatives(f"alternatives after {depth}" if depth else "symbolic plans")
+    for group in groups.values():
+        names = ", ".join(str(b + 1) for b, _ in group)
+        branch = SerialContainer(f"plan {names}" if len(group) == 1 else f"plans {names}")
+        _add_plan_tree(branch, _copy_builder(builder), group, depth, start, records)
+        alternatives.add(branch)
+    parent.add(alternatives)
+
+
+def _action_stage(builder: _Builder, k: int, step: PlanStep, start: Any) -> Any:
+    """The stage container of action number ``k`` of a plan."""
+    args = step.args
+    template = builder.spec.template(step.name, args, k)
+    if template is not None:  # the user's own stages for this kind of action
+        return _serial(f"{k} {step.name} {' '.join(args)}", builder.tree(template, start))
+    if step.name in ("pick", "unstack"):
+        return builder.pick(k, args[0], args[1])
+    if step.name in ("place", "stack"):
+        return builder.place(k, args[0], args[1], stack=step.name == "stack")
+    if step.name == "pour":
+        return builder.pour(k, args[0], args[1])
+    if step.name == "wash":
+        return builder.wash(k, args[0], args[1])
+    raise InputError(f"the symbolic plan has an action {step.name!r} that has no stages")
+
+
+def _add_actions(
+    parent: Any, builder: _Builder, plan: Plan, start: Any, *, branch: int = 0
+) -> tuple[ActionRecord, ...]:
+    """Add the stages of ``plan``'s actions to ``parent``, in order; their records."""
     records = []
     for k, step in enumerate(plan.steps, start=1):
-        args = step.args
-        template = spec.template(step.name, args, k)
-        if template is not None:  # the user's own stages for this kind of action
-            stage = _serial(f"{k} {step.name} {' '.join(args)}", builder.tree(template, start))
-        elif step.name in ("pick", "unstack"):
-            stage = builder.pick(k, args[0], args[1])
-        elif step.name in ("place", "stack"):
-            stage = builder.place(k, args[0], args[1], stack=step.name == "stack")
-        elif step.name == "pour":
-            stage = builder.pour(k, args[0], args[1])
-        else:
-            raise InputError(f"the symbolic plan has an action {step.name!r} that has no stages")
-        task.add(stage)
-        records.append(ActionRecord(k, step, stage))
-    return task, tuple(records), start
+        stage = _action_stage(builder, k, step, start)
+        parent.add(stage)
+        records.append(ActionRecord(k, step, stage, branch))
+    return tuple(records)
 
 
 # ================================================================================ setup
@@ -756,6 +913,44 @@ def object_grasps(
 # ================================================================================ run
 
 
+def _solved_branch(records: tuple[ActionRecord, ...], result: Any) -> tuple[ActionRecord, ...]:
+    """The actions of the plan whose stages made the best solution (the first plan's when
+    there is no solution or a single plan)."""
+    count = 1 + max((a.branch for a in records), default=0)
+    branches = [tuple(a for a in records if a.branch == b) for b in range(count)]
+    if count > 1 and result.solutions:
+        best = result.solutions[0]
+        paths = [st.creator.path for st in best.sub_trajectories() if st.creator is not None]
+        for branch in branches:  # the plan whose last action made part of it
+            prefix = branch[-1].stage.path + "/"
+            if any(p.startswith(prefix) for p in paths):
+                return branch
+    return branches[0]
+
+
+def _ending(
+    spec: TaskSpec, rounds: Sequence[Mapping[str, Any]], last: str, *, repeated: bool = False
+) -> str:
+    """Why the feedback loop gave up: what each round learned, and the end."""
+    lessons = [
+        f"{fact} because {reason}"
+        for entry in rounds
+        for fact, reason in zip(
+            entry.get("facts_added", ()), entry.get("reasons", ()), strict=False
+        )
+    ]
+    goal = ", ".join(map(str, spec.goal))
+    if repeated:
+        return (
+            f"{last}. This is the failure of an earlier plan again, after {len(rounds)} "
+            f"symbolic plan(s); learned before: {'; '.join(lessons)}"
+        )
+    return (
+        f"{last}. Geometry showed {'; '.join(lessons)}; with that, no symbolic plan reaches "
+        f"the goal {goal} (after {len(rounds)} symbolic plan(s))"
+    )
+
+
 def run_pipeline(
     spec: TaskSpec,
     *,
@@ -763,9 +958,12 @@ def run_pipeline(
     timeout: float | None = None,
     seed: int | None = None,
     workers: int | None = None,
+    on_task: Callable[[Task, Any], None] | None = None,
 ) -> PipelineResult:
     """Plan ``spec``: symbolic plan, stage tree, solve. ``solutions``, ``timeout`` (s, of
-    planning only) and ``seed`` override the spec's ``planning`` values. The kernels are
+    planning only) and ``seed`` override the spec's ``planning`` values; ``on_task(task,
+    start)`` is called with each stage tree and its start state before it is planned (the
+    live viewer watches it there). The kernels are
     compiled and the grasps read before the clock starts (``setup`` records how long).
     Raises InputError for a spec the stages cannot be built from and InfeasibleError when the
     goal cannot be reached symbolically; a geometric failure is a result whose
@@ -789,10 +987,10 @@ def run_pipeline(
 
     grasps: dict[str, list[Any]] = {}
 
-    def grasps_for(plan: Plan | None) -> dict[str, list[Any]]:
+    def grasps_for(plans: Sequence[Plan] | None) -> dict[str, list[Any]]:
         t = time.perf_counter()
-        if plan is not None:
-            picked = {s.args[0] for s in plan.steps if s.name in ("pick", "unstack")}
+        if plans is not None:
+            picked = {s.args[0] for p in plans for s in p.steps if s.name in ("pick", "unstack")}
         else:
             picked = set(_picked_in_tree(spec.stages))
         new = picked - set(grasps)
@@ -808,9 +1006,12 @@ def run_pipeline(
     spent = 0.0
     max_rounds = planning["feedback_rounds"] if symbolic is not None else 1
     while True:
-        plan = None if symbolic is None else symbolic.plan
-        task, actions, start = build_task(spec, plan, grasps_for(plan))
+        plans = None if symbolic is None else symbolic.plans
+        task, all_actions, start = build_task(spec, plans, grasps_for(plans))
+        if on_task is not None:
+            on_task(task, start)
         result = task.plan(solutions, timeout=max(timeout - spent, 0.0), seed=seed)
+        actions = _solved_branch(all_actions, result)
         spent += result.elapsed
         log.info(
             "%s: %d solution(s) in %.2f s (%s)",
@@ -832,29 +1033,41 @@ def run_pipeline(
             max_solutions=solutions,
             rounds=rounds,
             learned=tuple(learned),
+            all_actions=all_actions,
         )
         entry: dict[str, Any] = {
             "plan": [a.label for a in actions],
             "solutions": len(result.solutions),
             "planning_s": result.elapsed,
         }
+        if len(run.branches()) > 1:
+            entry["alternatives"] = [[a.label for a in b] for b in run.branches()]
         rounds.append(entry)
         if result or symbolic is None or len(rounds) >= max_rounds or spent >= timeout:
             entry["outcome"] = "solved" if result else run.explanation()
             return run
-        findings = [f for f in diagnose(run) if f.fact not in learned]
+        findings = []
+        for branch in run.branches():  # what each plan's failure teaches, once
+            for f in diagnose(dataclasses.replace(run, actions=branch)):
+                if f.fact not in learned and all(f.fact != g.fact for g in findings):
+                    findings.append(f)
         entry["outcome"] = run.explanation()
         entry["facts_added"] = [f.fact for f in findings]
         entry["reasons"] = [f.reason for f in findings]
         if not findings:  # nothing new was learned: the same failure again ends the task
+            if len(rounds) > 1:
+                run.ending = _ending(spec, rounds, run.explanation(), repeated=True)
             return run
-        learned.extend(f.fact for f in findings)
+        for f in findings:
+            learned.append(f.fact)
+            learned.extend(x for x in f.also if x not in learned)
         log.info("%s: replanning with %s", spec.name, " ".join(f.fact for f in findings))
         t = time.perf_counter()
         try:
             symbolic = plan_symbolic(spec, extra_facts=learned)
         except InfeasibleError as error:
             entry["replan"] = str(error)
+            run.ending = _ending(spec, rounds, run.explanation())
             return run
         finally:
             setup["symbolic_s"] += time.perf_counter() - t

@@ -43,6 +43,7 @@ from tamp.errors import InputError
 from tasks.schema import json_schema, markdown_reference, nearest, validate
 from tasks.spec_schema import (
     COLORS,
+    FACT_PREDICATES,
     GOAL_PREDICATES,
     NAME,
     STAGE,
@@ -141,6 +142,7 @@ class ObjectSpec:
     liquid: LiquidSpec | None
     stackable: bool
     line: int = 0
+    washes: bool = False
 
     def world_object(self) -> WorldObject:
         """The kernel's :class:`~tamp.core.scene.WorldObject`."""
@@ -163,7 +165,8 @@ class ObjectSpec:
 @dataclass(frozen=True)
 class RegionSpec:
     """A named place on a support: ``center`` and ``size`` (m, world x and y), the allowed
-    ``yaw`` range (rad) of what is placed there, and how many positions to draw."""
+    ``yaw`` range (rad) of what is placed there, how many positions to draw, and whether at
+    most one object may stand directly in it (``exclusive``)."""
 
     name: str
     support: str
@@ -172,6 +175,7 @@ class RegionSpec:
     yaw: tuple[float, float] | None
     samples: int
     line: int = 0
+    exclusive: bool = False
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -216,6 +220,8 @@ class TaskSpec:
     stages: Mapping[str, Any] | None = None
     #: per-action stage templates (action kind -> raw stage data with placeholders)
     templates: Mapping[str, Any] = field(default_factory=dict)
+    #: facts added to the start state derived from the scene (``planning.symbolic.facts``)
+    facts: tuple[Literal, ...] = ()
 
     def template(self, kind: str, args: tuple[str, ...], index: int) -> Mapping[str, Any] | None:
         """The stage tree of action ``kind(args)`` (number ``index`` in the plan) from the
@@ -485,8 +491,17 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
                 liquid=liquid,
                 stackable=stackable,
                 line=d.line,
+                washes=bool(d["washes"]),
             )
         )
+        if d["washes"] and d["role"] != "support":
+            raise loc.error(
+                f"object {d['name']!r} washes what stands on it, so it must be a support "
+                "(role: support)",
+                d,
+                "washes",
+                f"objects[{len(objects) - 1}].washes",
+            )
     movable = {o.name for o in objects if o.movable}
 
     # ---- regions
@@ -531,6 +546,7 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
                 None if yaw is None else (yaw[0], yaw[1]),
                 d["samples"],
                 d.line,
+                bool(d["exclusive"]),
             )
         )
 
@@ -566,38 +582,12 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
     goal = []
     for i, text in enumerate(goal_items):
         kp = f"goal[{i}]" if isinstance(data["goal"], list) else "goal"
-        try:
-            literal = parse_literal(text)
-        except InputError as error:
-            raise loc.error(str(error), data, "goal", kp) from None
-        expected = GOAL_PREDICATES.get(literal.predicate)
-        if expected is None:
-            raise loc.error(
-                f"unknown predicate {literal.predicate!r}"
-                f"{nearest(literal.predicate, list(GOAL_PREDICATES))}",
-                data, "goal", kp,
-            )  # fmt: skip
-        if len(literal.args) != len(expected):
-            raise loc.error(
-                f"{literal.predicate} takes {len(expected)} argument(s) "
-                f"({', '.join(expected) or 'none'}), got {len(literal.args)}",
-                data, "goal", kp,
-            )  # fmt: skip
-        for arg, kind in zip(literal.args, expected, strict=True):
-            if arg not in kinds:
-                raise loc.error(
-                    f"{literal}: no object or region {arg!r}{nearest(arg, list(kinds))}",
-                    data,
-                    "goal",
-                    kp,
-                )
-            if kind not in kinds[arg]:
-                raise loc.error(
-                    f"{literal}: {arg!r} is not a {_KIND_TEXT[kind]} "
-                    f"(it is {', '.join(sorted(kinds[arg])) or 'fixed'})",
-                    data, "goal", kp,
-                )  # fmt: skip
-        goal.append(literal)
+        goal.append(_literal(text, GOAL_PREDICATES, kinds, loc, data, "goal", kp))
+    facts = []
+    symbolic_options = data["planning"]["symbolic"]
+    for i, text in enumerate(symbolic_options["facts"]):
+        kp = f"planning.symbolic.facts[{i}]"
+        facts.append(_literal(text, FACT_PREDICATES, kinds, loc, symbolic_options, "facts", kp))
 
     if data["stages"] is not None:
         _check_stage_tree(loc, data["stages"], "stages", kinds, _stage_names(data["stages"]))
@@ -643,6 +633,7 @@ def load_task_spec(path: str | Path, *, text: str | None = None) -> TaskSpec:
         regions=tuple(regions),
         grasps=grasps,
         goal=tuple(goal),
+        facts=tuple(facts),
         planning=planning,
         data=data,
         stages=data["stages"],
@@ -654,7 +645,50 @@ _KIND_TEXT = {
     "movable": "movable object",
     "container": "container",
     "place": "support, region or stackable object",
+    "region": "region",
 }
+
+
+def _literal(
+    text: Any,
+    table: dict[str, tuple[str, ...]],
+    kinds: dict[str, set[str]],
+    loc: Any,
+    node: Any,
+    key: Any,
+    kp: str,
+) -> Literal:
+    """``text`` read as a literal of a predicate in ``table`` over names of the right kinds;
+    an error points at ``node[key]`` (key path ``kp``)."""
+    try:
+        literal = parse_literal(text)
+    except InputError as error:
+        raise loc.error(str(error), node, key, kp) from None
+    expected = table.get(literal.predicate)
+    if expected is None:
+        raise loc.error(
+            f"unknown predicate {literal.predicate!r}{nearest(literal.predicate, list(table))}",
+            node, key, kp,
+        )  # fmt: skip
+    if len(literal.args) != len(expected):
+        raise loc.error(
+            f"{literal.predicate} takes {len(expected)} argument(s) "
+            f"({', '.join(expected) or 'none'}), got {len(literal.args)}",
+            node, key, kp,
+        )  # fmt: skip
+    for arg, kind in zip(literal.args, expected, strict=True):
+        if arg not in kinds:
+            raise loc.error(
+                f"{literal}: no object or region {arg!r}{nearest(arg, list(kinds))}",
+                node, key, kp,
+            )  # fmt: skip
+        if kind not in kinds[arg]:
+            raise loc.error(
+                f"{literal}: {arg!r} is not a {_KIND_TEXT[kind]} "
+                f"(it is {', '.join(sorted(kinds[arg])) or 'fixed'})",
+                node, key, kp,
+            )  # fmt: skip
+    return literal
 
 
 _CONTAINERS = ("serial", "alternatives", "fallbacks")
@@ -767,7 +801,7 @@ def _kinds(
         if o.role == "support" or o.stackable:
             k.add("place")
     for r in regions:
-        kinds.setdefault(r.name, set()).add("place")
+        kinds.setdefault(r.name, set()).update(("place", "region"))
     return kinds
 
 

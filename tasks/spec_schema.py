@@ -26,7 +26,15 @@ from tasks.schema import (
     Vector,
 )
 
-__all__ = ["COLORS", "GOAL_PREDICATES", "NAME", "STAGE", "TASK_SCHEMA", "TEMPLATE_PLACEHOLDERS"]
+__all__ = [
+    "COLORS",
+    "FACT_PREDICATES",
+    "GOAL_PREDICATES",
+    "NAME",
+    "STAGE",
+    "TASK_SCHEMA",
+    "TEMPLATE_PLACEHOLDERS",
+]
 
 NAME = r"[a-z][a-z0-9_-]*"
 # Bounds that keep a typo from reaching the planners (a 1e300 m box, 10**30 samples would hang or
@@ -161,6 +169,12 @@ _OBJECT = Fields(
         "stackable": Field(
             Bool(), "other objects may be stacked on it (default: true for a movable box)"
         ),
+        "washes": Field(
+            Bool(),
+            "a support that washes what stands on it (a dishwasher's rack): the symbolic "
+            "action wash(o, s) makes clean(o) true there",
+            default=False,
+        ),
     },
     name="object",
 )
@@ -186,6 +200,12 @@ _REGION = Fields(
             unit="rad",
         ),
         "samples": Field(_COUNT, "place positions drawn in the region", default=4),
+        "exclusive": Field(
+            Bool(),
+            "at most one object stands directly in the region (a peg, a slot, a coaster): "
+            "the symbolic planner clears it before placing there",
+            default=False,
+        ),
     },
     name="region",
 )
@@ -314,6 +334,17 @@ _POUR = Fields(
     name="pour",
 )
 
+_WASH = Fields(
+    {
+        "wait": Field(
+            String(pattern=NAME),
+            "named pose of the robot the arm moves to, clear of the washer, while it runs",
+            default="ready",
+        ),
+    },
+    name="wash",
+)
+
 _ACTIONS = Fields(
     {
         "transit": Field(_MOTION, "free motion with an empty hand (before a pick)", default={}),
@@ -323,6 +354,7 @@ _ACTIONS = Fields(
         "pick": Field(_PICK, "pick and unstack", default={}),
         "place": Field(_PLACE, "place and stack", default={}),
         "pour": Field(_POUR, "pour", default={}),
+        "wash": Field(_WASH, "wash (the washer runs; the arm waits clear of it)", default={}),
     },
     name="actions",
 )
@@ -341,6 +373,20 @@ _SYMBOLIC = Fields(
             "(symbolic/domains/manipulation_methods.yaml) before searching; the search runs "
             "when they find no decomposition",
             default=False,
+        ),
+        "alternatives": Field(
+            Integer(minimum=1, maximum=10),
+            "symbolic plans expanded at once, as alternatives in one stage tree: the k "
+            "cheapest (a top-k search); the first that geometry solves wins, so a geometric "
+            "failure of one plan does not cost a round of feedback",
+            default=1,
+        ),
+        "facts": Field(
+            ListOf(String()),
+            "facts the scene cannot show, added to the start state derived from it: "
+            "cannot-place(o, s) (o may not be put on s), blocked(o), obstructs(b, o), "
+            "occupies(b, s), exclusive(r)",
+            default=[],
         ),
     },
     name="symbolic",
@@ -535,4 +581,15 @@ GOAL_PREDICATES: dict[str, tuple[str, ...]] = {
     "clear": ("movable",),
     "filled": ("container",),
     "hand-empty": (),
+    "clean": ("movable",),
+}
+
+#: Facts a spec may add to the derived start state (``planning.symbolic.facts``) and their
+#: argument kinds (``region``: a region).
+FACT_PREDICATES: dict[str, tuple[str, ...]] = {
+    "cannot-place": ("movable", "place"),
+    "blocked": ("movable",),
+    "obstructs": ("movable", "movable"),
+    "occupies": ("movable", "place"),
+    "exclusive": ("region",),
 }

@@ -18,6 +18,16 @@ methods:
     subtasks:
       - do-pour ?from ?to
       - achieve-goals
+  - name: clean-goal
+    task: achieve-goals
+    vars:
+      - ?o - movable
+    precondition:
+      - goal clean ?o
+      - not clean ?o
+    subtasks:
+      - do-wash ?o
+      - achieve-goals
   - name: surface-goal
     task: achieve-goals
     vars:
@@ -67,6 +77,28 @@ methods:
     subtasks:
       - get ?from
       - pour ?from ?to
+
+  # -- washing: "clean" is put the object in a washer, let it run, take it out later --
+  - name: wash-where-it-stands
+    task: do-wash ?o
+    vars:
+      - ?w - surface
+    precondition:
+      - washer ?w
+      - on ?o ?w
+      - hand-empty
+    subtasks:
+      - wash ?o ?w
+  - name: wash-in-washer
+    task: do-wash ?o
+    vars:
+      - ?w - surface
+    precondition:
+      - washer ?w
+      - not full ?w
+    subtasks:
+      - move-to ?o ?w
+      - wash ?o ?w
 
   # -- moving an object onto a surface or onto another object --
   - name: place-held

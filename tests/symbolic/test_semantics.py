@@ -60,7 +60,10 @@ def test_inapplicable_ground_actions_are_rejected_by_the_validator(domains, seed
     rng = random.Random(seed)
     for domain, problem in _models(domains):
         task = Grounder(domain, problem).task()
-        blocked = [a for a in task.actions if not task.applicable(a, task.init)]
+        # (a disjunctive precondition grounds into one action per disjunct: a step is
+        # inapplicable when none of its ground actions applies)
+        applies = {(a.name, a.args) for a in task.actions if task.applicable(a, task.init)}
+        blocked = [a for a in task.actions if (a.name, a.args) not in applies]
         if not blocked:
             continue
         action = rng.choice(blocked)

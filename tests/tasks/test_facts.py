@@ -98,3 +98,63 @@ def test_htn_methods_give_the_searchs_plan_for_pick_pour_place(helpers):
 
     assert "htn" == htn.algorithm
     assert [str(s) for s in search.plan.steps] == [str(s) for s in htn.plan.steps]
+
+
+TOWER = """\
+objects:
+  - name: table
+    shape: {type: box, size: [0.6, 1.0, 0.2]}
+    pose: {xyz: [0.5, 0, 0.1]}
+    role: support
+  - name: rack
+    shape: {type: box, size: [0.2, 0.2, 0.05]}
+    pose: {on: table, xy: [0.5, -0.3]}
+    role: support
+    washes: true
+  - {name: big, shape: {type: box, size: [0.07, 0.07, 0.04]}, movable: true, mass: 0.1,
+     pose: {on: table, xy: [0.5, 0.2]}}
+  - {name: same, shape: {type: box, size: [0.07, 0.07, 0.04]}, movable: true, mass: 0.1,
+     pose: {on: table, xy: [0.4, 0.0]}}
+  - {name: small, shape: {type: box, size: [0.05, 0.05, 0.04]}, movable: true, mass: 0.1,
+     pose: {on: big, xy: [0.5, 0.2]}}
+regions:
+  - {name: peg, support: table, center: [0.5, 0.2], size: [0.02, 0.02], exclusive: true}
+  - {name: free_peg, support: table, center: [0.6, 0.0], size: [0.02, 0.02], exclusive: true}
+  - {name: slot, support: rack, center: [0.5, -0.3], size: [0.04, 0.04]}
+goal:
+  - on(small, same)
+planning:
+  symbolic:
+    facts:
+      - cannot-place(small, table)
+"""
+
+
+def test_fits_on_exclusive_full_and_washer_come_from_the_geometry():
+    """A block fits on one no smaller (equal sizes within 2 mm), never on a smaller one; an
+    exclusive region with a block in it is full, an empty one is not; the washing rack's
+    region is the washer (not the rack itself); the spec's own facts reach the problem."""
+    spec = load_task_spec("tower.yaml", text=TOWER)
+    state = scene_facts(spec)
+
+    assert state.holds("fits-on", "small", "big") and state.holds("fits-on", "same", "big")
+    assert state.holds("fits-on", "big", "same")
+    assert not state.holds("fits-on", "big", "small")
+    assert state.holds("exclusive", "peg") and state.holds("full", "peg")
+    assert state.holds("exclusive", "free_peg") and not state.holds("full", "free_peg")
+    assert state.holds("washer", "slot") and not state.holds("washer", "rack")
+    result = plan_symbolic(spec)
+    assert "(cannot-place small table)" in result.problem_text
+    assert ["unstack(small,big)", "stack(small,same)"] == [
+        f"{s.name}({','.join(s.args)})" for s in result.plan.steps
+    ]
+
+
+def test_an_exclusive_region_is_cleared_before_anything_is_placed_in_it():
+    """The goal puts small in peg, where big stands: big must leave the peg first."""
+    spec = load_task_spec(
+        "tower.yaml", text=TOWER.replace("  - on(small, same)", "  - on(same, peg)")
+    )
+    steps = [f"{s.name}({','.join(s.args)})" for s in plan_symbolic(spec).plan.steps]
+
+    assert steps.index("place(same,peg)") > steps.index("pick(big,peg)")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -199,3 +200,31 @@ def test_template_errors_are_located():
     assert "(templates.pick.children[1].nmae): unknown key 'nmae'; did you mean 'name'?" in key
     with pytest.raises(InputError, match=r"templates.pick.children\[1\].object\): 'table' is not"):
         spec.template("pick", ("bottle", "table"), 1)
+
+
+def test_spec_facts_are_checked_with_their_line():
+    """planning.symbolic.facts: unknown predicates, unknown names and wrong kinds are refused
+    with the file, the line and the key; washes needs a support."""
+    base = (
+        "objects:\n"
+        "  - {name: table, shape: {type: box, size: [1, 1, 0.2]}, pose: {xyz: [0.5, 0, 0.1]},\n"
+        "     role: support}\n"
+        "  - {name: a, shape: {type: box, size: [0.05, 0.05, 0.05]}, movable: true, mass: 0.1,\n"
+        "     pose: {on: table, xy: [0.5, 0]}}\n"
+        "goal:\n  - on(a, table)\n"
+        "planning:\n"
+        "  symbolic:\n"
+        "    facts:\n"
+    )
+    cases = {
+        "      - cannot-plase(a, table)\n": "t.yaml:10 (planning.symbolic.facts[0]): unknown "
+        "predicate 'cannot-plase'; did you mean 'cannot-place'?",
+        "      - blocked(b)\n": "no object or region 'b'",
+        "      - exclusive(table)\n": "'table' is not a region",
+    }
+    for line, message in cases.items():
+        with pytest.raises(InputError, match=re.escape(message)):
+            load_task_spec("t.yaml", text=base + line)
+    washer = base.replace("movable: true, mass: 0.1,", "movable: true, mass: 0.1, washes: true,")
+    with pytest.raises(InputError, match=r"must be a support \(role: support\)"):
+        load_task_spec("t.yaml", text=washer + "      - blocked(a)\n")
