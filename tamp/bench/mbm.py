@@ -239,7 +239,35 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--limit", type=int, help="at most this many problems per set")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
+    parser.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        metavar="ADDRESS",
+        help="spread the problems over Ray workers (a local Ray, or the cluster at ADDRESS) and "
+        "compare with one process (tamp.bench.mbm_ray)",
+    )
+    parser.add_argument("--workers", type=int, default=2, help="Ray workers (with --ray)")
     args = parser.parse_args(argv)
+    if args.ray is not None:
+        if args.workers < 1:
+            parser.error(f"--workers must be at least 1, got {args.workers}")
+        from tamp.bench.mbm_ray import run_ray
+
+        figures = run_ray(
+            data=args.data,
+            sets=args.sets.split(",") if args.sets else None,
+            planner=args.planner,
+            time_limit=args.time_limit,
+            limit=args.limit,
+            seed=args.seed,
+            workers=args.workers,
+            address=args.ray or None,
+        )
+        print(", ".join(f"{k}={v}" for k, v in figures.items()))
+        if args.json:
+            print(json.dumps(figures))
+        return 0 if figures["same_verdicts"] else 1
     figures = run(
         data=args.data,
         sets=args.sets.split(",") if args.sets else None,
