@@ -28,6 +28,22 @@ methods:
     subtasks:
       - do-wash ?o
       - achieve-goals
+  # an object on another that the goal does not want there comes off first (on the Sussman
+  # anomaly this is what keeps the methods from the naive plan)
+  - name: clear-misplaced
+    task: achieve-goals
+    vars:
+      - ?x - movable
+      - ?y - movable
+    precondition:
+      - on ?x ?y
+      - not goal on ?x ?y
+      - clear ?x
+      - hand-empty
+    subtasks:
+      - get ?x
+      - put-away ?x
+      - achieve-goals
   - name: surface-goal
     task: achieve-goals
     vars:
@@ -47,6 +63,13 @@ methods:
     precondition:
       - goal on ?o ?u
       - not on ?o ?u
+      # towers are built from the bottom: ?u's own goal, if it has one, holds already
+      - forall:
+          - ?z - thing
+        holds:
+          imply:
+            - goal on ?u ?z
+            - on ?u ?z
     subtasks:
       - stack-on ?o ?u
       - achieve-goals

@@ -158,3 +158,30 @@ def test_an_exclusive_region_is_cleared_before_anything_is_placed_in_it():
     steps = [f"{s.name}({','.join(s.args)})" for s in plan_symbolic(spec).plan.steps]
 
     assert steps.index("place(same,peg)") > steps.index("pick(big,peg)")
+
+
+def test_htn_methods_give_the_searchs_plan_on_every_shipped_goal(helpers):
+    """With planning.symbolic.htn the methods decompose every shipped task's goal into the same
+    plan as the A* search (the Sussman anomaly included: misplaced blocks come off first and
+    towers are built from the bottom); hanoi3 has no decomposition and falls back to A*."""
+    import dataclasses
+
+    for name in (
+        "pick_place",
+        "pick_pour_place",
+        "blocks_sussman",
+        "cluttered_pick",
+        "sort_bottles",
+        "nonmonotonic",
+        "wash_and_store",
+        "hanoi3",
+    ):
+        spec = load_task_spec(helpers.SPECS / f"{name}.yaml")
+        plans = {}
+        for htn in (True, False):
+            planning = dict(spec.planning)
+            planning["symbolic"] = dict(planning["symbolic"], htn=htn)
+            result = plan_symbolic(dataclasses.replace(spec, planning=planning))
+            plans[htn] = (result.algorithm, result.plan.steps)
+        assert plans[True][1] == plans[False][1], name
+        assert ("astar" if name == "hanoi3" else "htn") == plans[True][0], name
