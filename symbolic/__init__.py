@@ -31,7 +31,7 @@ from symbolic.htn import HtnPlanner as HtnPlanner
 from symbolic.htn import HtnResult as HtnResult
 from symbolic.htn import HtnState as HtnState
 from symbolic.htn import MethodLibrary as MethodLibrary
-from symbolic.htn import load_methods as load_methods
+from symbolic.htn_methods import load_methods as load_methods
 from symbolic.model import Atom as Atom
 from symbolic.model import Domain as Domain
 from symbolic.model import Problem as Problem

@@ -135,7 +135,7 @@ def _print_plan(plan: Plan, title: str) -> None:
 
 def _load_methods(spec: str, domain: Any) -> Any:
     from symbolic.domains import domain_file
-    from symbolic.htn import load_methods
+    from symbolic.htn_methods import load_methods
 
     target = SHIPPED_METHODS.get(spec, spec)
     if target.endswith((".yaml", ".yml")) and "/" not in target and spec in SHIPPED_METHODS:

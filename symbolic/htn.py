@@ -7,10 +7,10 @@ Methods are tried in the order they were declared, and a method whose subtasks c
 is backtracked over (depth-first, like SHOP).
 
 Methods are Python callables ``method(state, *args)`` returning a list of subtasks, or ``None``
-(or ``False``) when they do not apply; or YAML methods (:func:`load_methods`) with a
-precondition formula whose free variables the planner binds against the state, one alternative
-per binding. The result is an ordinary :class:`~symbolic.plan.Plan`, which the validator can
-check like any other.
+(or ``False``) when they do not apply; or YAML methods
+(:func:`symbolic.htn_methods.load_methods`) with a precondition formula whose free variables
+the planner binds against the state, one alternative per binding. The result is an ordinary
+:class:`~symbolic.plan.Plan`, which the validator can check like any other.
 
 Primitive tasks are grounded on demand (no reachability analysis up front), which keeps HTN
 planning fast on large problems.
@@ -18,12 +18,10 @@ planning fast on large problems.
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from symbolic._gc import gc_paused
@@ -42,7 +40,6 @@ __all__ = [
     "MethodLibrary",
     "Task",
     "YamlMethod",
-    "load_methods",
 ]
 
 #: ``("name", "arg", ...)``.
@@ -467,39 +464,3 @@ def _match(
         elif term != value:
             return None
     return extended
-
-
-def load_methods(path: str | Path, domain: Domain) -> MethodLibrary:
-    """Methods from a YAML file (see ``docs/symbolic.md``) or a Python file or module.
-
-    A Python source defines ``METHODS`` (a :class:`MethodLibrary`) or ``make_methods(domain)``
-    returning one. A YAML file is checked against ``domain``: every subtask must be an action
-    (with its arity) or a task that has methods.
-    """
-    text_path = Path(path)
-    if text_path.suffix.lower() in (".yaml", ".yml"):
-        from symbolic.htn_yaml import read_methods_yaml
-
-        return read_methods_yaml(text_path, domain)
-    if text_path.suffix == ".py":
-        spec = importlib.util.spec_from_file_location(f"_htn_methods_{text_path.stem}", text_path)
-        if spec is None or spec.loader is None:
-            raise SymbolicInputError(f"cannot load Python methods from {text_path}")
-        module = importlib.util.module_from_spec(spec)
-        try:
-            spec.loader.exec_module(module)
-        except FileNotFoundError:
-            raise SymbolicInputError(f"cannot read {text_path}: no such file") from None
-    else:
-        try:
-            module = importlib.import_module(str(path))
-        except ImportError as error:
-            raise SymbolicInputError(f"cannot import methods module {path}: {error}") from None
-    library = getattr(module, "METHODS", None)
-    if library is None and hasattr(module, "make_methods"):
-        library = module.make_methods(domain)
-    if not isinstance(library, MethodLibrary):
-        raise SymbolicInputError(
-            f"{path} defines neither METHODS (a MethodLibrary) nor make_methods(domain)"
-        )
-    return library

@@ -10,7 +10,8 @@ import pytest
 from symbolic.bench import _random_towers, random_blocks_problem
 from symbolic.domains.blocksworld_htn import METHODS as BLOCKS_METHODS
 from symbolic.errors import ModelError, SymbolicInputError
-from symbolic.htn import HtnPlanner, MethodLibrary, load_methods
+from symbolic.htn import HtnPlanner, MethodLibrary
+from symbolic.htn_methods import load_methods
 from symbolic.htn_yaml import parse_methods_yaml
 from symbolic.pddl import parse_problem, read_domain_file, read_problem_file
 from symbolic.search import SearchStatus
