@@ -12,6 +12,7 @@ Subcommands and where they live:
 - ``tamp view FILE``           -- the web viewer for a solution file (``web_viewer.cli``).
 - ``tamp plan TASK.yaml``      -- a task spec planned end to end (``tasks.plan_cli``).
 - ``tamp check FILE``          -- an independent dense check of a solution file (``tasks.check``).
+- ``tamp batch SPECS --out DIR`` -- many task specs planned on Ray (``tasks.batch``).
 - ``tamp spec ...``            -- the task spec's schema, reference and checks (``tasks.spec_cli``).
 - ``tamp warmup``              -- compile the planning kernels once (``tasks.warmup_cli``).
 - ``tamp demo``                -- the main job that ``make demo`` runs (``tasks.demo``).
@@ -40,12 +41,14 @@ BENCHMARKS: dict[str, str] = {
     "symbolic": "symbolic.bench",
     "tasks": "tasks.bench",
     "reliability": "tasks.reliability_bench",
+    "viewer": "tasks.viewer_bench",
 }
 
 #: ``tamp COMMAND`` -> module that provides ``main(argv: list[str]) -> int``.
 COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("tasks.plan_cli", "plan a task spec (YAML) end to end and write its solution file"),
     "check": ("tasks.check", "independent dense check of every segment of a solution file"),
+    "batch": ("tasks.batch", "plan many task specs on Ray (local or a cluster) into a folder"),
     "simulate": ("tasks.replay", "replay a solution file in pybullet physics and judge it"),
     "spec": ("tasks.spec_cli", "the task spec's JSON Schema, reference and checks"),
     "warmup": ("tasks.warmup_cli", "compile the planning kernels once (setup)"),

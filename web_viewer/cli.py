@@ -63,12 +63,14 @@ def main(argv: list[str] | None = None, *, stop: threading.Event | None = None) 
             )
             return 2
         from web_viewer.app import Viewer
+        from web_viewer.physics import read_physics
 
         viewer = Viewer(
             solution_file,
             port=args.port,
             environment_map=args.environment_map,
             shadows=args.shadows,
+            physics=read_physics(args.file),
         )
     except TampError as error:
         print(f"tamp view: error: {error}", file=sys.stderr)

@@ -11,8 +11,12 @@ Frames: :attr:`VisualPart.X_JG` is the geometry G in its parent joint J; metres.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import hashlib
 import logging
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -121,16 +125,124 @@ def _plain(mesh):
     return mesh
 
 
+#: the ``format`` of a cached coloured mesh (see :func:`_visual_mesh`)
+MESH_CACHE_FORMAT = "tamp-viewer-mesh/1"
+
+
+def mesh_cache_path() -> Path:
+    """``$TAMP_CACHE_DIR/viewer`` if that variable is set, else ``~/.cache/tamp/viewer``."""
+    root = os.environ.get("TAMP_CACHE_DIR")
+    base = Path(root).expanduser() if root else Path.home() / ".cache" / "tamp"
+    return base / "viewer"
+
+
+def _cache_file(path: str) -> tuple[Path, str]:
+    st = os.stat(path)
+    key = f"{MESH_CACHE_FORMAT}|{path}|{st.st_size}|{st.st_mtime_ns}"
+    return mesh_cache_path() / (hashlib.sha1(key.encode()).hexdigest() + ".npz"), key
+
+
+def _read_cached_colours(path: str):
+    """The coloured mesh cached for the textured mesh file ``path``, or None (no cache
+    entry, another key, or a file that cannot be read: it is made again)."""
+    import trimesh
+
+    try:
+        file, key = _cache_file(path)
+        with np.load(file, allow_pickle=False) as data:
+            if str(data["key"]) != key:
+                return None
+            return trimesh.Trimesh(
+                vertices=data["vertices"],
+                faces=data["faces"],
+                vertex_colors=data["colors"],
+                process=False,
+            )
+    except Exception:  # a missing or damaged entry: made again (numpy/zipfile raise many kinds)
+        return None
+
+
+def _write_cached_colours(path: str, mesh) -> None:
+    """Keep the coloured mesh of ``path`` on disk (atomically); a folder that cannot be
+    written only costs the next start the conversion."""
+    try:
+        file, key = _cache_file(path)
+        file.parent.mkdir(parents=True, exist_ok=True)
+        fd, partial = tempfile.mkstemp(dir=file.parent, prefix=f".{file.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as out:
+                np.savez(
+                    out,
+                    key=np.array(key),
+                    vertices=np.asarray(mesh.vertices),
+                    faces=np.asarray(mesh.faces),
+                    colors=np.asarray(mesh.visual.vertex_colors, dtype=np.uint8),
+                )
+            os.chmod(partial, 0o644)  # mkstemp makes it private; the cache is for every user
+            os.replace(partial, file)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(partial)
+            raise
+    except OSError as error:
+        log.debug("viewer mesh cache not written for %s: %s", path, error)
+
+
+def _textured(path: str) -> bool:
+    """Whether a mesh file names a texture (an OBJ whose material library has ``map_Kd``)."""
+    p = Path(path)
+    if p.suffix.lower() != ".obj":
+        return False
+    try:
+        with p.open(encoding="utf-8", errors="replace") as handle:
+            libraries = [
+                line.split(None, 1)[1].strip() for line in handle if line.startswith("mtllib ")
+            ]
+        return any(
+            "map_Kd" in (p.parent / lib).read_text(encoding="utf-8", errors="replace")
+            for lib in libraries
+            if (p.parent / lib).is_file()
+        )
+    except OSError:
+        return False
+
+
 @functools.lru_cache(maxsize=128)
 def _visual_mesh(path: str, scale: tuple[float, ...]):
-    """A robot visual mesh, read once per process (do not change it: copy it)."""
+    """A robot visual mesh, read once per process (do not change it: copy it).
+
+    A textured mesh becomes vertex colours sampled from its texture (a much lighter GLB for
+    the browser). That conversion (trimesh reading the OBJ and its images, sampling) takes
+    about 2-3 s for the Panda, so its result is kept on disk (:func:`mesh_cache_path`, keyed
+    by the file's path, size and modification time) and a later start reads it in
+    milliseconds."""
+    import trimesh
     from trimesh.visual import TextureVisuals
 
-    mesh = load_mesh(path, scale)
-    if isinstance(mesh.visual, TextureVisuals):
-        # vertex colours sampled from the texture: a much lighter GLB for the browser
-        mesh.visual = mesh.visual.to_color()
-        mesh.merge_vertices()  # the UV seams split vertices; colours need no seams
+    if not Path(path).is_file():
+        raise InputError(f"mesh file not found: {path}")
+    mesh = _read_cached_colours(path) if _textured(path) else None
+    if mesh is None:
+        loaded = _load_cached(path)
+        if isinstance(loaded.visual, TextureVisuals):
+            # a new mesh, not a copy: copying a textured mesh deep-copies its images
+            mesh = trimesh.Trimesh(
+                vertices=np.array(loaded.vertices),
+                faces=np.array(loaded.faces),
+                visual=loaded.visual.to_color(),
+                process=False,
+            )
+            mesh.merge_vertices()  # the UV seams split vertices; colours need no seams
+            _write_cached_colours(path, mesh)
+        else:
+            mesh = loaded.copy()
+    s = np.asarray(scale, dtype=float).reshape(-1)
+    if s.size == 1:
+        s = np.repeat(s, 3)
+    if not np.allclose(s, 1.0):
+        T = np.eye(4)
+        T[:3, :3] = np.diag(s)
+        mesh.apply_transform(T)
     return mesh
 
 

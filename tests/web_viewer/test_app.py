@@ -74,3 +74,35 @@ def test_playback_advances_and_stops_at_the_end(viewer):
 
     assert not viewer.playing
     assert viewer.timeline.duration == viewer.time
+
+
+def test_a_live_update_keeps_what_plays(viewer, demo):
+    """A newer snapshot of the same task (here: the same file read again) relabels the
+    lists but keeps the solution shown and its time."""
+    from stages.record import read_solution_file
+
+    viewer.select(1)
+    viewer.set_time(0.5)
+    shown = viewer.record.id
+
+    viewer.update(read_solution_file(demo.source))
+
+    assert shown == viewer.record.id
+    assert 0.5 == viewer.time
+    assert viewer._labels[1] == viewer._gui_solution.value
+    viewer.select(0)
+
+
+def test_loading_another_file_rebuilds_the_panel(demo, panda, physics_path):
+    """load() shows another file in the same server: its solutions, from the first."""
+    from stages.record import read_solution_file
+    from web_viewer.physics import read_physics
+
+    with Viewer(demo, port=0, robot=panda) as v:
+        v.select(1)
+
+        v.load(read_solution_file(physics_path), read_physics(physics_path))
+
+        assert v._labels[0].endswith("sim ✗")
+        assert v.file.solutions[0].id == v.record.id
+        assert 0.0 == v.time

@@ -110,7 +110,8 @@ def test_setup_times_are_shown(viewer):
 
 
 def test_panel_sits_before_the_stage_tree(viewer):
-    """The symbolic-plan folder comes after playback and before the stage tree."""
+    """The symbolic-plan folder comes after playback and before the stage inspector and the
+    stage tree."""
     labels = [f.label for f in _folders(viewer)]
 
     assert [
@@ -119,17 +120,28 @@ def test_panel_sits_before_the_stage_tree(viewer):
         "Playback",
         "Symbolic plan",
         "Initial facts (3)",
+        "Stage inspector",
         "Stage tree",
+        "Markers",
+        "Compare",
     ] == labels
 
 
 def test_file_without_pipeline_has_no_panel(demo, panda):
-    """A file planned without the pipeline gets exactly the folders it had before."""
+    """A file planned without the pipeline gets the same folders less the symbolic plan."""
     with Viewer(demo, port=0, robot=panda) as plain:
         labels = [f.label for f in _folders(plain)]
 
         assert demo.pipeline is None
-        assert ["Task", "Solutions", "Playback", "Stage tree"] == labels
+        assert [
+            "Task",
+            "Solutions",
+            "Playback",
+            "Stage inspector",
+            "Stage tree",
+            "Markers",
+            "Compare",
+        ] == labels
         assert plain._gui_plan is None
 
 
