@@ -18,7 +18,7 @@ from types import ModuleType
 
 import numpy as np
 
-__all__ = ["connect_direct", "pybullet"]
+__all__ = ["connect_direct", "gear_fingers", "pybullet"]
 
 _libc = ctypes.CDLL(None)
 

@@ -2,7 +2,9 @@
 
 The result is a small URDF (collision, inertial and contact elements only; no visuals, no
 ``<mimic>``, absolute mesh paths) that pybullet loads as a free-floating hand, plus the parsed
-kinematic tree so that the finger geometry can be measured without a simulator.
+kinematic tree so that the finger geometry can be measured without a simulator. The tree keeps
+what the ``<mimic>`` elements said (pybullet ignores them; the trials couple those joints with
+gear constraints), and :meth:`GripperTree.link_poses` applies it.
 
 Frames: every link frame L is the URDF link frame; a joint's origin is ``X_PJ`` (child joint
 frame in the parent link frame); a collision element's origin is ``X_LC``. Units: metres.
@@ -38,7 +40,8 @@ class CollisionGeometry:
 @dataclass(frozen=True)
 class UrdfJoint:
     """A joint of the gripper tree: ``kind`` is ``fixed``, ``prismatic`` or ``revolute``;
-    ``X_PJ`` the joint origin in the parent link frame; ``axis`` in the joint frame."""
+    ``X_PJ`` the joint origin in the parent link frame; ``axis`` in the joint frame;
+    ``mimic`` ``(joint, multiplier, offset)`` when the URDF makes it follow another joint."""
 
     name: str
     kind: str
@@ -46,6 +49,7 @@ class UrdfJoint:
     child: str
     X_PJ: np.ndarray
     axis: np.ndarray
+    mimic: tuple[str, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -62,9 +66,22 @@ class GripperTree:
     urdf_text: str
     geometry_hash: str
 
+    def mimic_values(self, q: dict[str, float]) -> dict[str, float]:
+        """``q`` with every mimic joint that ``q`` leaves out set from the joint it follows
+        (chains followed; a joint not in ``q`` and mimicking nothing is zero)."""
+        values = dict(q)
+        mimics = {j.name: j.mimic for j in self.joints if j.mimic is not None}
+        for _ in range(len(mimics)):  # a chain of n mimic joints settles in n rounds
+            for name, (leader, multiplier, offset) in mimics.items():
+                if name not in q:
+                    values[name] = multiplier * float(values.get(leader, 0.0)) + offset
+        return values
+
     def link_poses(self, q: dict[str, float]) -> dict[str, np.ndarray]:
         """``X_RL`` of every link in the root link frame R, at joint values ``q`` (m or rad;
-        joints not in ``q`` at zero)."""
+        mimic joints not in ``q`` follow their joints, other joints not in ``q`` are at
+        zero)."""
+        q = self.mimic_values(q)
         poses = {self.root: np.eye(4)}
         pending = list(self.joints)
         while pending:
@@ -220,7 +237,19 @@ def extract_gripper(
             continue
         if parent.get("link") in keep and child.get("link") in keep:
             joint = ET.fromstring(ET.tostring(element))
-            for mimic in joint.findall("mimic"):  # pybullet ignores it; the trial drives each
+            follows = None
+            for mimic in joint.findall("mimic"):  # pybullet ignores it; the trial gears them
+                try:
+                    follows = (
+                        mimic.get("joint", ""),
+                        float(mimic.get("multiplier", "1")),
+                        float(mimic.get("offset", "0")),
+                    )
+                except ValueError:
+                    raise InputError(
+                        f"{urdf}: joint {joint.get('name')!r}: <mimic> multiplier and offset "
+                        "must be numbers"
+                    ) from None
                 joint.remove(mimic)
             axis_element = joint.find("axis")
             axis = np.array(
@@ -239,6 +268,7 @@ def extract_gripper(
                     child=child.get("link", ""),
                     X_PJ=_origin(joint.find("origin")),
                     axis=axis / max(float(np.linalg.norm(axis)), 1e-12),
+                    mimic=follows,
                 )
             )
             out.append(joint)

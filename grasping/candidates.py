@@ -245,11 +245,17 @@ def _fit(
     preferred = between_fingers(d)
     if preferred.any() and float(np.ptp(C[preferred])) > max_width:
         return "wide", None
-    box = gripper.palm_box  # triad coordinates: (approach, closing, lateral) min then max
-    in_palm = (C >= box[1] - margin) & (C <= box[4] + margin)
-    in_palm &= (L >= box[2] - margin) & (L <= box[5] + margin)
-    if in_palm.any():
-        d = min(d, float(A[in_palm].min()) - gripper.palm_approach - margin)
+    if gripper.linkage:  # knuckles between the fingers: the palm's front line by line
+        front = gripper.palm_front(C, L, margin)
+        hit = np.isfinite(front)
+        if hit.any():
+            d = min(d, float((A[hit] - front[hit]).min()))
+    else:
+        box = gripper.palm_box  # triad coordinates: (approach, closing, lateral) min then max
+        in_palm = (C >= box[1] - margin) & (C <= box[4] + margin)
+        in_palm &= (L >= box[2] - margin) & (L <= box[5] + margin)
+        if in_palm.any():
+            d = min(d, float(A[in_palm].min()) - gripper.palm_approach - margin)
     if -d > pad_hi - _PAD_TOLERANCE:
         return "palm", None  # backing the palm off would leave the contacts beyond the pads
 

@@ -1,7 +1,8 @@
 """``tamp grasps``: build and inspect the grasp database.
 
 - ``tamp grasps build TASK.yaml`` evaluates the grasps of the task's movable objects (only what
-  the database lacks) and prints a line per object.
+  the database lacks) for the gripper of the task's robot (``--robot`` overrides it) and prints
+  a line per object.
 - ``tamp grasps show OBJECT`` lists the stored grasps of an object (by the name it was built
   under, or by a key prefix), best first.
 - ``tamp grasps list`` lists every entry.
@@ -31,10 +32,12 @@ from grasping.objects import GraspObject
 from grasping.trial import TrialSettings
 from tamp.errors import InputError
 
-__all__ = ["ReadObjects", "build_objects", "main"]
+__all__ = ["ReadObjects", "ReadRobot", "build_objects", "main"]
 
 #: Reads a task file: its movable objects as ``(name, GraspObject)`` pairs, in file order.
 ReadObjects = Callable[[Path], Sequence[tuple[str, GraspObject]]]
+#: Reads a task file's robot: a built-in name or the path of a robot config.
+ReadRobot = Callable[[Path], "str | Path"]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -46,12 +49,23 @@ def _parser() -> argparse.ArgumentParser:
     build = sub.add_parser("build", help="evaluate the grasps of a task's movable objects")
     build.add_argument("task", type=Path, help="task spec (YAML)")
     build.add_argument("--object", action="append", default=[], help="only this object (repeat)")
-    build.add_argument("--robot", default="panda", help="robot config name or file (panda)")
-    build.add_argument("--end-effector", default="hand", help="end effector of the robot (hand)")
+    build.add_argument(
+        "--robot", default=None, help="robot config name or file (default: the task's robot)"
+    )
+    build.add_argument(
+        "--end-effector", default=None, help="end effector of the robot (default: its only one)"
+    )
     build.add_argument("--seed", type=int, default=0, help="base seed of the trial noise (0)")
     build.add_argument("--trials", type=int, default=None, help="trials per candidate (3)")
     build.add_argument("--force", type=float, default=None, help="grasp force per finger, N")
     build.add_argument("--workers", type=int, default=None, help="processes (all cores)")
+    build.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        metavar="ADDRESS",
+        help="run the trials on Ray: a local Ray of --workers CPUs, or the cluster at ADDRESS",
+    )
     build.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     show = sub.add_parser("show", help="list the stored grasps of an object")
@@ -73,7 +87,7 @@ def build_objects(
     *,
     db: Path | str | None = None,
     robot: str | Path = "panda",
-    end_effector: str = "hand",
+    end_effector: str | None = None,
     seed: int = 0,
     trials: int | None = None,
     force: float | None = None,
@@ -81,6 +95,7 @@ def build_objects(
     progress: bool | None = None,
     only: Iterable[str] = (),
     source: str | Path | None = None,
+    ray: str | None = None,
 ) -> int:
     """Evaluate the grasps of ``objects`` (``(name, GraspObject)`` pairs) into the database at
     ``db`` (default: the user's cache) and print a line per object; returns the exit code (0).
@@ -89,6 +104,8 @@ def build_objects(
     ``trials`` (per candidate) and ``force`` (grasp force per finger, N) override the
     :class:`~grasping.trial.TrialSettings` defaults; ``progress`` as in
     :func:`~grasping.api.build_grasps`. ``source`` (the task file) prefixes the messages.
+    ``end_effector`` defaults to the robot's only one. ``ray`` (an address, or ``""`` for a
+    local Ray) runs the trials as Ray tasks (:class:`~grasping.evaluate.TrialPool`).
     """
     objects = list(objects)
     only = list(only)
@@ -100,13 +117,24 @@ def build_objects(
     if not chosen:
         print(f"{prefix}no movable objects to build grasps for")
         return 0
+    if end_effector is None:
+        from tamp.core.robot_config import load_robot_config
+
+        config = load_robot_config(robot)
+        if len(config.end_effectors) != 1:
+            raise InputError(
+                f"{prefix}robot {config.name!r} has {len(config.end_effectors)} end effectors; "
+                f"name one with --end-effector: {', '.join(config.end_effectors) or '(none)'}"
+            )
+        end_effector = next(iter(config.end_effectors))
     gripper = load_gripper(robot, end_effector)
+    print(f"{prefix}gripper {gripper.name}")
     settings = TrialSettings(
         **({"trials": trials} if trials is not None else {}),
         **({"grasp_force": force} if force is not None else {}),
     )
     database = GraspDatabase(db)
-    with TrialPool(workers) as pool:
+    with TrialPool(workers, ray=ray) as pool:
         for name, obj in chosen:
             start = time.perf_counter()
             result = build_grasps(
@@ -134,17 +162,23 @@ def build_objects(
     return 0
 
 
-def _build(args: argparse.Namespace, read_objects: ReadObjects | None) -> int:
+def _build(
+    args: argparse.Namespace, read_objects: ReadObjects | None, read_robot: ReadRobot | None
+) -> int:
     if read_objects is None:
         raise InputError(
             "grasping.cli cannot read a task file by itself; run `tamp grasps build TASK.yaml` "
             "(tasks.grasps_cli, the task layer), or call grasping.cli.build_objects with the "
             "objects"
         )
+    objects = read_objects(args.task)
+    robot = args.robot
+    if robot is None:
+        robot = read_robot(args.task) if read_robot is not None else "panda"
     return build_objects(
-        read_objects(args.task),
+        objects,
         db=args.db,
-        robot=args.robot,
+        robot=robot,
         end_effector=args.end_effector,
         seed=args.seed,
         trials=args.trials,
@@ -153,6 +187,7 @@ def _build(args: argparse.Namespace, read_objects: ReadObjects | None) -> int:
         progress=False if args.no_progress else None,
         only=args.object,
         source=args.task,
+        ray=args.ray,
     )
 
 
@@ -218,19 +253,24 @@ def _list(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str], read_objects: ReadObjects | None = None) -> int:
+def main(
+    argv: list[str],
+    read_objects: ReadObjects | None = None,
+    read_robot: ReadRobot | None = None,
+) -> int:
     """Entry point of ``tamp grasps``; returns the exit code.
 
     ``build`` needs ``read_objects(path)``, the reader of the task file (its movable objects as
-    ``(name, GraspObject)`` pairs); without one it raises InputError. ``show`` and ``list`` need
-    none.
+    ``(name, GraspObject)`` pairs); without one it raises InputError. ``read_robot(path)`` gives
+    the task's robot (the gripper's robot unless ``--robot`` says otherwise; without a reader,
+    the Panda). ``show`` and ``list`` need neither.
     """
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # --help or a usage error: argparse has printed why
         return int(exit_.code or 0)
     if args.command == "build":
-        return _build(args, read_objects)
+        return _build(args, read_objects, read_robot)
     if args.command == "show":
         return _show(args)
     return _list(args)

@@ -100,22 +100,62 @@ def _worker_init() -> None:
             libc.mallopt(_M_TRIM_THRESHOLD, 256 * 1024 * 1024)
 
 
+class _RayExecutor(Executor):
+    """Candidates as Ray tasks (one CPU each): a local Ray of ``workers`` CPUs, or the cluster
+    at ``address``. Results are the same as in processes: each candidate's noise comes from its
+    own seed, whichever worker runs it."""
+
+    def __init__(self, address: str | None, workers: int) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise InputError("--ray needs Ray: pip install 'tamp[ray]'") from None
+        self._ray = ray
+        self._started = not ray.is_initialized()
+        if self._started:
+            if address:
+                ray.init(address=address, log_to_driver=False)
+            else:
+                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        self._remote = ray.remote(num_cpus=1, max_retries=2)(_ray_evaluate)
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        if fn is not evaluate_candidate:
+            raise InputError("the Ray trial pool runs grasp candidates only")
+        return self._remote.remote(*args, **kwargs).future()
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if self._started:
+            self._ray.shutdown()
+            self._started = False
+
+
+def _ray_evaluate(*args: object, **kwargs: object) -> CandidateResult:
+    """:func:`evaluate_candidate` in a Ray worker, set up like a pool worker first."""
+    _worker_init()
+    return evaluate_candidate(*args, **kwargs)  # type: ignore[arg-type]
+
+
 class TrialPool:
     """A pool of worker processes for trials, reusable across objects; a context manager.
 
     ``workers=None`` uses every available core; ``1`` runs in this process. On Linux workers are
     forked (quick to start, and a caller's script needs no ``if __name__ == "__main__"`` guard);
     they use only pybullet clients they open themselves, never one the caller has open.
-    Elsewhere they are spawned.
+    Elsewhere they are spawned. ``ray`` (an address, or ``""`` for a local Ray of ``workers``
+    CPUs) runs the candidates as Ray tasks instead, across the machines of a cluster.
     """
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, *, ray: str | None = None) -> None:
         if workers is not None and (isinstance(workers, bool) or workers < 1):
             raise InputError(f"workers must be a positive integer, got {workers!r}")
         self.workers = workers or available_cores()
+        self.ray = ray
         self._executor: Executor | None = None
 
     def _pool(self) -> Executor:
+        if self._executor is None and self.ray is not None:
+            self._executor = _RayExecutor(self.ray or None, self.workers)
         if self._executor is None:
             method = "fork" if sys.platform.startswith("linux") else "spawn"
             context = multiprocessing.get_context(method)
@@ -146,7 +186,7 @@ class TrialPool:
         total = len(candidates) * settings.trials
         results: dict[int, CandidateResult] = {}
         with ProgressBar(total, label, unit="trials", enabled=progress) as bar:
-            if self.workers == 1 or len(candidates) <= 1:
+            if self.ray is None and (self.workers == 1 or len(candidates) <= 1):
                 for candidate in candidates:
                     result = evaluate_candidate(gripper, obj, candidate, settings, seed)
                     results[candidate.index] = result

@@ -1,4 +1,4 @@
-"""The parallel-gripper model: geometry for candidate generation and a URDF for the trials.
+"""The two-finger gripper model: geometry for candidate generation and a URDF for the trials.
 
 A :class:`GripperModel` is built from a robot config's end effector (``load_gripper("panda")``
 for the Panda hand): the hand is cut out of the robot's URDF (the links below the end effector's
@@ -11,9 +11,18 @@ in which the hand moves towards the object and ``closing_G`` the axis along whic
 close; ``lateral_G = approach_G x closing_G`` completes the triad. Widths are distances between
 the inner faces of the fingers along ``closing_G`` (m); forces are per finger (N).
 
-Supported: grippers whose gripper joints are prismatic and move the fingers along the closing
-axis, with the finger positions linear in the joint values between ``closed`` and ``open``
-(the Panda hand, Robotiq-style parallel jaws modelled with prismatic joints, ...).
+Supported: two-finger grippers whose gripper joints (and the URDF ``<mimic>`` joints that follow
+them) move a finger to each side of the closing axis:
+
+- parallel jaws with prismatic fingers (the Panda hand), the width linear in the joint values;
+- linkages: revolute joints with mimic joints (the xArm gripper, Robotiq-style four-bars), one
+  motor moving both fingers. The width is measured from the finger geometry at a table of
+  joint values between ``closed`` and ``open`` and interpolated (:meth:`GripperModel.joint_values`).
+
+A finger is a moving link whose frame moves along the closing axis when the gripper closes (a
+four-bar's finger; its knuckles turn about their own frames, so they do not count): its inner
+face is the pad. Every other link (the palm, the knuckles) is the palm, measured open like the
+fingers.
 """
 
 from __future__ import annotations
@@ -144,6 +153,80 @@ class GripperModel:
     finger_friction: float
     fingers: tuple[tuple[str, int], ...]
     tree: GripperTree = field(compare=False, repr=False)
+    joint_kinds: tuple[str, ...] = ()
+    mimic_joints: tuple[tuple[str, str, float, float], ...] = ()
+    """``(joint, leader, multiplier, offset)``: the hand's joints that follow another
+    (URDF ``<mimic>``) and are not gripper joints themselves; the trials couple them."""
+
+    @property
+    def linkage(self) -> bool:
+        """Whether the fingers are moved by revolute joints (the width is not linear in the
+        joint values)."""
+        return any(kind != "prismatic" for kind in self.joint_kinds)
+
+    @functools.cached_property
+    def width_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(s, width)``: pad distance (m) at the blend ``s`` in [0, 1] from closed (0) to
+        open (1) of the gripper joint values, sampled at 41 points (a linkage only)."""
+        s = np.linspace(0.0, 1.0, 41)
+        widths = np.array([_width_at(self, self._blend(v)) for v in s])
+        return s, widths
+
+    def _blend(self, s: float) -> dict[str, float]:
+        return {
+            n: c + s * (o - c)
+            for n, o, c in zip(self.joint_names, self.open, self.closed, strict=True)
+        }
+
+    @functools.cached_property
+    def palm_hulls(self) -> tuple[np.ndarray, ...]:
+        """The palm's links (every link but the fingers), open, as convex hulls: one (F, 4)
+        array of facet planes ``n . x <= b`` (rows ``n_approach, n_closing, n_lateral, b``) in
+        triad coordinates per link."""
+        import trimesh
+
+        pts = _triad_points(self, dict(zip(self.joint_names, self.open, strict=True)))
+        fingers = {link for link, _ in self.fingers}
+        hulls = []
+        for link, points in pts.items():
+            if link in fingers or len(points) < 4:
+                continue
+            hull = trimesh.convex.convex_hull(points)
+            normals = np.asarray(hull.face_normals)
+            offsets = np.einsum("ij,ij->i", normals, np.asarray(hull.triangles_center))
+            hulls.append(np.column_stack([normals, offsets]))
+        return tuple(hulls)
+
+    def palm_front(self, closing: np.ndarray, lateral: np.ndarray, margin: float) -> np.ndarray:
+        """For points at (``closing``, ``lateral``) (arrays, m, triad coordinates): the
+        largest approach coordinate of the palm grown by ``margin`` (m) on that line, or
+        ``-inf`` where the line misses it. A linkage's palm is not a box: its knuckles reach
+        between the fingers, so candidates check it line by line."""
+        front = np.full(len(closing), -np.inf)
+        for planes in self.palm_hulls:
+            n_a, rest = planes[:, 0], planes[:, 3] + margin
+            rest = rest[None, :] - np.outer(closing, planes[:, 1]) - np.outer(lateral, planes[:, 2])
+            up, down = n_a > 1e-9, n_a < -1e-9
+            top = np.min(rest[:, up] / n_a[up], axis=1) if up.any() else np.full(len(front), np.inf)
+            bottom = (
+                np.max(rest[:, down] / n_a[down], axis=1)
+                if down.any()
+                else np.full(len(front), -np.inf)
+            )
+            flat = ~(up | down)  # facets along the approach axis bound the line's reach
+            inside = np.all(rest[:, flat] >= 0.0, axis=1) if flat.any() else True
+            hit = (top >= bottom) & inside
+            front = np.where(hit, np.maximum(front, top), front)
+        return front
+
+    def width_rate(self, width: float) -> float:
+        """``|d width / d s|`` (m per unit blend) at ``width``: with the travel of each gripper
+        joint (``open - closed``) it converts a finger speed and force into the joint's."""
+        if not self.linkage:
+            return self.width_open - self.width_closed
+        s, widths = self.width_table
+        k = int(np.clip(np.searchsorted(widths, width), 1, len(s) - 1))
+        return float(abs(widths[k] - widths[k - 1]) / (s[k] - s[k - 1]))
 
     @functools.cached_property
     def geometry(self) -> GripperGeometry:
@@ -214,9 +297,13 @@ class GripperModel:
     def joint_values(self, width: float) -> tuple[float, ...]:
         """Gripper joint values (m) that put the pads ``width`` (m) apart; ``width`` is clipped to
         the gripper's span."""
-        span = self.width_open - self.width_closed
-        s = (float(width) - self.width_closed) / span if span > 0 else 1.0
-        s = min(1.0, max(0.0, s))
+        if self.linkage:
+            s_table, widths = self.width_table  # widths grow with s: the gripper opens
+            s = float(np.interp(float(width), widths, s_table))
+        else:
+            span = self.width_open - self.width_closed
+            s = (float(width) - self.width_closed) / span if span > 0 else 1.0
+            s = min(1.0, max(0.0, s))
         return tuple(c + s * (o - c) for o, c in zip(self.open, self.closed, strict=True))
 
     def urdf_file(self) -> Path:
@@ -252,11 +339,18 @@ def _gripper_from_config(config: RobotConfig, end_effector: str) -> GripperModel
                 f"{config.source}: gripper joint {name!r} of end effector {end_effector!r} is not "
                 f"below link {ee.parent_link!r} in {config.urdf}"
             )
-        if joints[name].kind != "prismatic":
+        if joints[name].kind not in ("prismatic", "revolute", "continuous"):
             raise InputError(
                 f"{config.source}: gripper joint {name!r} is {joints[name].kind}; grasp synthesis "
-                "supports parallel grippers with prismatic fingers"
+                "needs prismatic or revolute gripper joints"
             )
+    # The joints that follow a gripper joint (URDF <mimic>) move fingers too.
+    mimic_joints = tuple(
+        (j.name, *j.mimic)
+        for j in tree.joints
+        if j.mimic is not None and j.name not in ee.gripper_joints
+    )
+    driven = (*ee.gripper_joints, *(m[0] for m in mimic_joints))
 
     X_HG = pose_from_xyz_rpy(ee.tool_frame.xyz, ee.tool_frame.rpy)
     approach = np.asarray(ee.approach_axis, dtype=float)
@@ -273,7 +367,7 @@ def _gripper_from_config(config: RobotConfig, end_effector: str) -> GripperModel
     poses_open, poses_closed = tree.link_poses(q_open), tree.link_poses(q_closed)
     closing_H = X_HG[:3, :3] @ closing
     fingers: dict[str, int] = {}
-    for name in ee.gripper_joints:
+    for name in driven:
         for link in tree.descendants(name):
             shift = float((poses_open[link][:3, 3] - poses_closed[link][:3, 3]) @ closing_H)
             if abs(shift) > 1e-9 and tree.links.get(link):
@@ -283,22 +377,22 @@ def _gripper_from_config(config: RobotConfig, end_effector: str) -> GripperModel
     ):
         raise InputError(
             f"{config.source}: end effector {end_effector!r}: its gripper joints must move fingers "
-            "to both sides of the closing axis (a parallel gripper)"
+            "to both sides of the closing axis (a two-finger gripper)"
         )
 
     # The end-effector config and the geometry define the gripper: hash both.
-    config_text = json.dumps(
-        {
-            "tool_frame": [ee.tool_frame.xyz, ee.tool_frame.rpy],
-            "joints": ee.gripper_joints,
-            "open": ee.open,
-            "closed": ee.closed,
-            "approach": ee.approach_axis,
-            "closing": ee.closing_axis,
-            "force": ee.max_grasp_force,
-        },
-        sort_keys=True,
-    )
+    described: dict = {
+        "tool_frame": [ee.tool_frame.xyz, ee.tool_frame.rpy],
+        "joints": ee.gripper_joints,
+        "open": ee.open,
+        "closed": ee.closed,
+        "approach": ee.approach_axis,
+        "closing": ee.closing_axis,
+        "force": ee.max_grasp_force,
+    }
+    if mimic_joints:  # (only then, so that the keys of the grippers without stay as they were)
+        described["mimic"] = mimic_joints
+    config_text = json.dumps(described, sort_keys=True)
     digest = hashlib.sha256((tree.geometry_hash + config_text).encode()).hexdigest()
     return GripperModel(
         name=f"{config.name}/{end_effector}",
@@ -316,34 +410,46 @@ def _gripper_from_config(config: RobotConfig, end_effector: str) -> GripperModel
         finger_friction=float(min(tree.friction[link] for link in fingers)),
         fingers=tuple(fingers.items()),
         tree=tree,
+        joint_kinds=tuple(joints[name].kind for name in ee.gripper_joints),
+        mimic_joints=mimic_joints,
     )
+
+
+def _triad_points(gripper: GripperModel, q: dict[str, float]) -> dict[str, np.ndarray]:
+    """Hull points of every link at gripper joint values ``q``, in triad coordinates
+    (approach, closing, lateral) of G."""
+    tree = gripper.tree
+    X_GH = np.linalg.inv(gripper.pose_HG)
+    triad = gripper.R_G_triad
+    poses = tree.link_poses(q)
+    out = {}
+    for link in tree.links:
+        X_GL = X_GH @ poses[link]
+        pts = _hull_points(tree, link)
+        out[link] = (pts @ X_GL[:3, :3].T + X_GL[:3, 3]) @ triad
+    return out
+
+
+def _pad_width(gripper: GripperModel, pts: dict[str, np.ndarray]) -> float:
+    """Distance (m) between the innermost points of the fingers on either side."""
+    inner_plus = min(float(pts[link][:, 1].min()) for link, side in gripper.fingers if side > 0)
+    inner_minus = max(float(pts[link][:, 1].max()) for link, side in gripper.fingers if side < 0)
+    return inner_plus - inner_minus
+
+
+def _width_at(gripper: GripperModel, q: dict[str, float]) -> float:
+    """The pad distance (m) at gripper joint values ``q``."""
+    return _pad_width(gripper, _triad_points(gripper, q))
 
 
 def _measure(gripper: GripperModel) -> GripperGeometry:
     """Measure the fingers and palm from the collision geometry pybullet uses (hulls)."""
     tree = gripper.tree
-    X_GH = np.linalg.inv(gripper.pose_HG)
-    triad = gripper.R_G_triad
-
-    def points(q: dict[str, float]) -> dict[str, np.ndarray]:
-        """Hull points of every link, in triad coordinates (approach, closing, lateral)."""
-        poses = tree.link_poses(q)
-        out = {}
-        for link in tree.links:
-            X_GL = X_GH @ poses[link]
-            pts = _hull_points(tree, link)
-            out[link] = (pts @ X_GL[:3, :3].T + X_GL[:3, 3]) @ triad
-        return out
-
-    open_pts = points(dict(zip(gripper.joint_names, gripper.open, strict=True)))
-    closed_pts = points(dict(zip(gripper.joint_names, gripper.closed, strict=True)))
+    open_pts = _triad_points(gripper, dict(zip(gripper.joint_names, gripper.open, strict=True)))
+    closed_pts = _triad_points(gripper, dict(zip(gripper.joint_names, gripper.closed, strict=True)))
     plus = [link for link, side in gripper.fingers if side > 0]
     minus = [link for link, side in gripper.fingers if side < 0]
-
-    def width(pts: dict[str, np.ndarray]) -> float:
-        inner_plus = min(float(pts[link][:, 1].min()) for link in plus)
-        inner_minus = max(float(pts[link][:, 1].max()) for link in minus)
-        return inner_plus - inner_minus
+    width = functools.partial(_pad_width, gripper)
 
     pad_points = []
     thickness = []
@@ -360,6 +466,7 @@ def _measure(gripper: GripperModel) -> GripperGeometry:
     pads = np.vstack(pad_points)
     finger_links = {link for link, _ in gripper.fingers}
     fingers = np.vstack([open_pts[link] for link in finger_links])
+    # The palm: every other link (a linkage's knuckles too), open.
     palm = np.vstack(
         [open_pts[link] for link in tree.links if link not in finger_links and len(open_pts[link])]
     )

@@ -197,14 +197,40 @@ class _World:
             pybullet.getJointInfo(self.hand, j, physicsClientId=cid)[1].decode(): j
             for j in range(pybullet.getNumJoints(self.hand, physicsClientId=cid))
         }
-        self.fingers = [names[name] for name in gripper.joint_names]
+        self.fingers = [names[name] for name in gripper.joint_names]  # the driven joints
+        # the finger links (a link's index is its parent joint's)
+        link_index = {
+            pybullet.getJointInfo(self.hand, j, physicsClientId=cid)[12].decode(): j
+            for j in range(pybullet.getNumJoints(self.hand, physicsClientId=cid))
+        }
+        self.finger_links = [link_index[link] for link, _ in gripper.fingers]
         self.closed = gripper.closed
-        for joint, value in zip(self.fingers, gripper.joint_values(opening), strict=True):
-            pybullet.resetJointState(self.hand, joint, value, physicsClientId=cid)
+        values = gripper.tree.mimic_values(
+            dict(zip(gripper.joint_names, gripper.joint_values(opening), strict=True))
+        )
+        for name, joint in names.items():
+            if name in values:
+                pybullet.resetJointState(self.hand, joint, values[name], physicsClientId=cid)
             # Switch off the default velocity motor; the close phase sets its own.
             pybullet.setJointMotorControl2(
                 self.hand, joint, pybullet.VELOCITY_CONTROL, force=0.0, physicsClientId=cid
             )
+        # A linkage: its mimic joints follow the driven joints (pybullet ignores <mimic>).
+        self.mimics = [
+            (names[leader], names[joint], m, b) for joint, leader, m, b in gripper.mimic_joints
+        ]
+        self.hand_force = settings.hand_force
+        # How the grasp force (N per finger) and closing speed (m/s per finger) map onto the
+        # driven joints: one to one for prismatic fingers; for a linkage by the virtual work of
+        # the width, at the opening (its motor moves both fingers).
+        if gripper.linkage:
+            travel = np.abs(np.subtract(gripper.open, gripper.closed))
+            rate = gripper.width_rate(opening) / np.maximum(travel, 1e-9)  # m of width per rad
+            self.force_scale = [float(r) / len(travel) for r in rate]
+            self.speed_scale = [2.0 / max(float(r), 1e-6) for r in rate]
+        else:
+            self.force_scale = [1.0] * len(self.fingers)
+            self.speed_scale = [1.0] * len(self.fingers)
         # pybullet ignores <mimic>: couple every finger to the first with a gear constraint, as
         # the hand's mechanism does, so that the squeezed object cannot push both fingers
         # sideways together (each motor alone only caps its own force).
@@ -360,10 +386,10 @@ class _World:
         return [
             bool(
                 self.pb.getContactPoints(
-                    self.hand, self.object, linkIndexA=joint, physicsClientId=self.client
+                    self.hand, self.object, linkIndexA=link, physicsClientId=self.client
                 )
             )
-            for joint in self.fingers
+            for link in self.finger_links
         ]
 
     def finger_positions(self) -> list[float]:
@@ -372,6 +398,22 @@ class _World:
         return [s[0] for s in states]
 
     def step(self) -> None:
+        """One physics step; the mimic joints first get their leaders' targets."""
+        if self.mimics:
+            pb, cid = self.pb, self.client
+            leaders = pb.getJointStates(self.hand, [m[0] for m in self.mimics], physicsClientId=cid)
+            pairs = list(zip(self.mimics, leaders, strict=True))
+            pb.setJointMotorControlArray(
+                self.hand,
+                [m[1] for m in self.mimics],
+                pb.POSITION_CONTROL,
+                targetPositions=[m * state[0] + b for (_, _, m, b), state in pairs],
+                targetVelocities=[m * state[1] for (_, _, m, _), state in pairs],
+                forces=[self.hand_force] * len(self.mimics),
+                positionGains=[1.0] * len(self.mimics),
+                velocityGains=[1.0] * len(self.mimics),
+                physicsClientId=cid,
+            )
         self.pb.stepSimulation(physicsClientId=self.client)
 
 
@@ -483,13 +525,13 @@ def _run(world: _World, gripper: GripperModel, settings: TrialSettings) -> Trial
             return TrialResult(
                 False, 0.0, 0.0, 0.0, "hand intersects the object at the pre-grasp pose", 0.0
             )
-        for joint in world.fingers:  # the fingers hold their opening while approaching
-            pb.setJointMotorControl2(
+        for joint, scale in zip(world.fingers, world.force_scale, strict=True):
+            pb.setJointMotorControl2(  # the fingers hold their opening while approaching
                 world.hand,
                 joint,
                 pb.VELOCITY_CONTROL,
                 targetVelocity=0.0,
-                force=force,
+                force=force * scale,
                 physicsClientId=cid,
             )
         steps = max(1, round(distance / settings.approach_speed / dt))
@@ -497,27 +539,32 @@ def _run(world: _World, gripper: GripperModel, settings: TrialSettings) -> Trial
         for i in range(steps):
             p_WG = X_WG_pre[:3, 3] + _smoothstep((i + 1) / steps) * distance * approach_W
             world.move_hand(p_WG.tolist(), quat_xyzw)
-            pb.stepSimulation(physicsClientId=cid)
+            world.step()
             t += dt
 
     # Close: velocity motors whose force is capped at the grasp force close the fingers and then
     # squeeze with that force once the object stops them.
     closed = world.closed
-    for joint, q_closed, q_start in zip(
-        world.fingers, closed, world.finger_positions(), strict=True
+    for joint, q_closed, q_start, force_scale, speed_scale in zip(
+        world.fingers,
+        closed,
+        world.finger_positions(),
+        world.force_scale,
+        world.speed_scale,
+        strict=True,
     ):
         sign = 1.0 if q_closed > q_start else -1.0
         pb.setJointMotorControl2(
             world.hand,
             joint,
             pb.VELOCITY_CONTROL,
-            targetVelocity=sign * settings.close_speed,
-            force=force,
+            targetVelocity=sign * settings.close_speed * speed_scale,
+            force=force * force_scale,
             physicsClientId=cid,
         )
     still = 0
     for _ in range(max(1, round(settings.close_time / dt))):
-        pb.stepSimulation(physicsClientId=cid)
+        world.step()
         t += dt
         states = pb.getJointStates(world.hand, world.fingers, physicsClientId=cid)
         if all(abs(s[0] - c) < 2e-4 for s, c in zip(states, closed, strict=True)):
@@ -545,7 +592,7 @@ def _run(world: _World, gripper: GripperModel, settings: TrialSettings) -> Trial
                 jointChildFrameOrientation=quat_WG_xyzw,
                 physicsClientId=cid,
             )
-            pb.stepSimulation(physicsClientId=cid)
+            world.step()
             t += dt
             if i % 4 == 3 or i == last:
                 slip_p, slip_r = _slip(pb, X_GO0, world.object_in_tool())

@@ -12,6 +12,7 @@ from stages.connector import Connector as Connector
 from stages.connector import default_compatibility as default_compatibility
 from stages.container import ContainerBase as ContainerBase
 from stages.container import SerialContainer as SerialContainer
+from stages.controller import Controller as Controller
 from stages.cost_terms import Constant as Constant
 from stages.cost_terms import CostTerm as CostTerm
 from stages.cost_terms import LambdaCost as LambdaCost
@@ -53,6 +54,7 @@ __all__ = [
     "Connector",
     "Constant",
     "ContainerBase",
+    "Controller",
     "CostTerm",
     "Direction",
     "FailureExplanation",

@@ -185,7 +185,13 @@ class Propagator(Stage):
     ) -> None:
         """Announce a solution from ``start`` (the state given to compute_forward) to the new
         state ``end`` (an InterfaceState or a bare robot state)."""
-        self._send_forward(start, _as_state(end, self, "end"), _as_solution(solution, self))
+        # (_as_state and _as_solution, inlined for the common case: a new InterfaceState or a
+        # bare robot state, and a SubTrajectory not sent before)
+        if type(end) is not InterfaceState or end.owner is not None or end.incoming or end.outgoing:
+            end = _as_state(end, self, "end")
+        if not isinstance(solution, Solution) or solution.creator is not None:
+            solution = _as_solution(solution, self)
+        self._send_forward(start, end, solution)
 
     def send_backward(self, start: Any, end: InterfaceState[Any], solution: Solution | float):
         """Announce a solution from the new state ``start`` to ``end`` (the state given to
@@ -264,14 +270,16 @@ class Propagator(Stage):
 
     def _compute(self) -> None:
         s = self.starts
-        if s is not None and s.has_enabled():
-            state = s.pop_front()
-            if self._interface_props:
-                PropertyMap.init_from_interface(self._interface_props, state.properties)
-            self.compute_forward(state)
+        if s is not None:
+            state = s._pop_enabled()
+            if state is not None:
+                if self._interface_props:
+                    PropertyMap.init_from_interface(self._interface_props, state.properties)
+                self.compute_forward(state)
         e = self.ends
-        if e is not None and e.has_enabled():
-            state = e.pop_front()
-            if self._interface_props:
-                PropertyMap.init_from_interface(self._interface_props, state.properties)
-            self.compute_backward(state)
+        if e is not None:
+            state = e._pop_enabled()
+            if state is not None:
+                if self._interface_props:
+                    PropertyMap.init_from_interface(self._interface_props, state.properties)
+                self.compute_backward(state)

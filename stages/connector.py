@@ -125,7 +125,7 @@ class Connector(Stage):
         sol = _as_solution(solution, self)
         self._compute_cost(sol, start, end)
         self._store(sol, start, end)
-        _attach(sol, start, end)
+        _attach(sol, start, end, self.parent)
         self._new_solution(sol)
 
     def reset(self) -> None:

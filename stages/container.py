@@ -23,6 +23,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator
+from time import perf_counter
 from typing import Any, Literal
 
 from stages.connector import Connector
@@ -55,12 +56,13 @@ from stages.interface import (
 )
 from stages.properties import Source
 from stages.solution import Solution, SolutionSequence
-from stages.stage import InitProblem, Stage
+from stages.stage import InitProblem, Stage, StopReason, _StopPlanning
 from tamp.errors import InputError, InternalError
 
 __all__ = ["ContainerBase", "SerialContainer"]
 
-_PRUNED_KEY = (2, -1, math.inf, 0)
+INF = math.inf
+_PRUNED_KEY = (2, -1, INF, 0)
 _isfinite = math.isfinite
 
 
@@ -84,6 +86,7 @@ class ContainerBase(Stage):
     lifting, pruning."""
 
     kind = "container"
+    _leaf = False
 
     def __init__(self, name: str, *, pruning: bool | None = None, **options: Any) -> None:
         super().__init__(name, **options)
@@ -106,6 +109,10 @@ class ContainerBase(Stage):
         self._ext2int: dict[InterfaceState[Any], list[InterfaceState[Any]]] = {}
         #: per external state, its copies that may still wait in a child's interface
         self._waiting: dict[InterfaceState[Any], list[InterfaceState[Any]]] = {}
+        #: bumped whenever a child's solution attaches to a state at this container's level
+        #: that existed before (a connector's pair, a backward propagator's end...): the walks
+        #: back from states that SerialContainer caches are valid while it stays the same
+        self._chain_epoch = 0
 
     # ------------------------------------------------------------------ children
     @property
@@ -212,6 +219,7 @@ class ContainerBase(Stage):
         self._int2ext = {}
         self._ext2int = {}
         self._waiting = {}
+        self._chain_epoch = 0
 
     def _setup(self, task: Any, stage_id: int, problems: list[InitProblem]) -> None:
         super()._setup(task, stage_id, problems)
@@ -233,6 +241,25 @@ class ContainerBase(Stage):
 
     def _compute(self) -> None:
         raise NotImplementedError
+
+    def _run_compute(self) -> None:
+        """One compute pass over the children (each child checks the stop conditions itself
+        before it computes), timed and counted."""
+        task = self._task
+        if task is None:
+            raise InternalError(f"stage {self.path!r} computes outside a task")
+        if task._preempt_requested:
+            raise _StopPlanning(StopReason.PREEMPTED)
+        t0 = perf_counter()
+        if t0 >= task._deadline:
+            raise _StopPlanning(StopReason.TIMEOUT)
+        self._call_start = t0
+        self._call_deadline = INF if self._timeout is None else t0 + self._timeout
+        try:
+            self._compute()
+        finally:
+            self.compute_time += perf_counter() - t0
+            self.runs += 1
 
     # ------------------------------------------------------------------ state mapping
     def _link(self, internal: InterfaceState[Any], external: InterfaceState[Any]) -> None:
@@ -287,7 +314,7 @@ class ContainerBase(Stage):
                 still.append(i)
                 ik = i._key
                 if ik[1] != nd or ik[2] != c:
-                    if i._in_tail and owner.notify is None:
+                    if i._in_tail and (owner.notify is None or owner.status_only):
                         i._key = (ik[0], nd, c, next(_seq))  # not sorted in yet: just re-key
                     else:
                         owner._reposition(i, (ik[0], nd, c, next(_seq)), False)
@@ -306,21 +333,26 @@ class ContainerBase(Stage):
         (found through the mapping, or created and announced to the neighbours)."""
         if self._cost_term is not None:
             self._compute_cost(solution, internal_from, internal_to)
-        ext_from = self._int2ext.get(internal_from)
+        int2ext = self._int2ext
+        ext_from = int2ext.get(internal_from)
         created_from = ext_from is None
-        if ext_from is None:
+        if ext_from is None:  # (a new external state: _link, inlined)
             ext_from = internal_from.copy()
-            self._link(internal_from, ext_from)
-        ext_to = self._int2ext.get(internal_to)
+            int2ext[internal_from] = ext_from
+            self._ext2int[ext_from] = [internal_from]
+        ext_to = int2ext.get(internal_to)
         created_to = ext_to is None
         if ext_to is None:
             ext_to = internal_to.copy()
-            self._link(internal_to, ext_to)
+            int2ext[internal_to] = ext_to
+            self._ext2int[ext_to] = [internal_to]
         self._store(solution, ext_from, ext_to)
         solution.start = ext_from
         ext_from.outgoing.append(solution)
         solution.end = ext_to
         ext_to.incoming.append(solution)
+        if not created_to and self.parent is not None:
+            self.parent._chain_epoch += 1  # an existing state got an incoming solution
         if _isfinite(solution.cost):
             if created_from:
                 if self.prev_ends is None:
@@ -540,26 +572,56 @@ class SerialContainer(ContainerBase):
         priorities of the states along each partial chain."""
         start, end = current.start, current.end
         assert start is not None and end is not None
-        back = _chain(start, False)
+        # The walk back from ``start`` is the same for every solution that starts there (a
+        # propagator's alternatives, the children of a parallel container) until a solution
+        # attaches to a state of this level that existed before: cache it on the state.
+        epoch = self._chain_epoch
+        cached = start._back
+        if cached is not None and cached[0] == epoch:
+            back = cached[1]
+        else:
+            back = _chain(start, False)
+            start._back = (epoch, back)
         if back is False:
             return  # only failures lead here
-        fwd = _chain(end, True) if back is not None else None
-        if fwd is False:
+        if back is None:
+            self._on_child_solution_general(current)
             return
-        if back is not None and fwd is not None:
-            # no branching on either side (the common case): one chain, one update walk
-            b_states, b_sols, b_depth, b_cost = back
+        # no branching on either side (the common case): one chain, one update walk
+        if end.outgoing:
+            fwd = _chain(end, True)
+            if fwd is False:
+                return
+            if fwd is None:
+                self._on_child_solution_general(current)
+                return
             f_states, f_sols, f_depth, f_cost = fwd
-            depth = b_depth + 1 + f_depth
-            cost = b_cost + current.cost + f_cost
-            if depth == len(self._children):
-                chain = [*reversed(b_sols), current, *f_sols]
-                self._lift(SolutionSequence(chain, cost), chain[0].start, chain[-1].end)  # type: ignore[arg-type]
-            if depth > 1:
-                _apply_prio(b_states, depth, cost)
+        else:  # nothing after the new solution yet (the common case): the walk is the end
+            f_states, f_sols, f_depth, f_cost = None, (), 0, 0.0
+        b_states, b_sols, b_depth, b_cost = back
+        depth = b_depth + 1 + f_depth
+        cost = b_cost + current.cost + f_cost
+        if depth == len(self._children):
+            chain = [*reversed(b_sols), current, *f_sols]
+            self._lift(SolutionSequence(chain, cost), chain[0].start, chain[-1].end)  # type: ignore[arg-type]
+        if depth > 1:
+            _apply_prio(b_states, depth, cost)
+            if f_states is not None:
                 _apply_prio(f_states, depth, cost)
-            return
-        self._on_child_solution_general(current)
+                return
+            k = end._key  # (_apply_prio of [end], inlined)
+            nd = -depth
+            if k[2] == cost and k[1] == nd:
+                return
+            owner = end.owner
+            if owner is None:
+                end._key = (k[0], nd, cost, 0)
+            elif (end._in_tail and owner.status_only) or (
+                type(owner) is Interface and owner._quiet  # (type first: keeps it monomorphic)
+            ):  # new in a shared queue, or nobody to tell: just re-key
+                end._key = (k[0], nd, cost, next(_seq))
+            else:
+                owner._reposition(end, (k[0], nd, cost, next(_seq)), False)
 
     def _on_child_solution_general(self, current: Solution) -> None:
         n = len(self._children)
@@ -616,17 +678,27 @@ def _chain(state: InterfaceState[Any], forward: bool) -> _Chain | Literal[False]
 
 
 def _apply_prio(states: list[InterfaceState[Any]], depth: int, cost: float) -> None:
-    """_update_prios along an unbranched chain of states (same early stop)."""
+    """_update_prios along an unbranched chain of states (same early stop).
+
+    Every state of the walk gets the same arrival number: the states of one unbranched chain
+    sit in different interfaces (one per boundary between children), so within each interface
+    the order is the one separate numbers in walk order would give; and most states share one
+    key tuple (status ENABLED, the chain's depth and cost)."""
     nd = -depth
+    seq = next(_seq)
+    enabled_key = (0, nd, cost, seq)
     for s in states:
         k = s._key
-        if k[1] == nd and k[2] == cost:
+        if k[2] == cost and k[1] == nd:
             return
         owner = s.owner
         if owner is None:
             s._key = (k[0], nd, cost, 0)
+        elif type(owner) is Interface and owner._quiet:  # (type first: keeps it monomorphic)
+            # (Interface._reposition, with nobody to tell)
+            s._key = enabled_key if k[0] == 0 else (k[0], nd, cost, seq)
         else:
-            owner._reposition(s, (k[0], nd, cost, next(_seq)), False)
+            owner._reposition(s, enabled_key if k[0] == 0 else (k[0], nd, cost, seq), False)
 
 
 def _words(flags: int) -> str:

@@ -134,7 +134,7 @@ class Fallbacks(ParallelContainer):
         children = self._children
         n = len(children)
         if self.variant == _GEN:
-            if self.solutions:
+            if self._solutions:
                 self._current = n  # stay with the child that succeeded: done
                 return False
             self._current += 1

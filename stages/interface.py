@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from bisect import bisect_left, bisect_right
+from bisect import bisect_left
 from collections.abc import Callable, Iterator
 from enum import IntEnum
 from typing import TYPE_CHECKING, Any, Generic, NamedTuple, Protocol, TypeVar
@@ -118,7 +118,16 @@ class InterfaceState(Generic[S]):
     state has been sent: other stages hold references to it.
     """
 
-    __slots__ = ("_in_tail", "_key", "incoming", "outgoing", "owner", "properties", "state")
+    __slots__ = (
+        "_back",
+        "_in_tail",
+        "_key",
+        "incoming",
+        "outgoing",
+        "owner",
+        "properties",
+        "state",
+    )
 
     def __init__(self, state: S, properties: dict[str, Any] | None = None) -> None:
         self.state: S = state
@@ -131,6 +140,9 @@ class InterfaceState(Generic[S]):
         #: the interface that currently holds this state, if any
         self.owner: Interface | None = None
         self._in_tail = False
+        #: the serial container's walk back from this state, with the container's chain epoch
+        #: when it was made (see stages.container.SerialContainer._on_child_solution)
+        self._back: tuple[int, Any] | None = None
 
     # ------------------------------------------------------------------ priority
     @property
@@ -187,6 +199,7 @@ class InterfaceState(Generic[S]):
         new._key = self._key
         new.owner = None
         new._in_tail = False
+        new._back = None
         return new
 
     def __repr__(self) -> str:
@@ -199,7 +212,11 @@ NotifyFn = Callable[[InterfaceState[Any], int], None]
 
 class Interface:
     """A set of states with an optional ``notify(state, flags)`` callback that hears of every
-    new state (flags 0) and of every priority change (STATUS_CHANGED and/or PRIORITY_CHANGED).
+    new state (flags 0) and of every priority change (STATUS_CHANGED and/or PRIORITY_CHANGED);
+    with ``status_only=True`` it hears of status changes only (a listener that ignores the rest
+    is then not called for the most frequent changes of all). ``notify`` is fixed when the
+    interface is made (a connector silences its own interfaces for a moment, see
+    stages.connector).
 
     This base keeps states in arrival order: containers use it where states only pass through
     (MTC sorts those too, needlessly). :class:`SortedInterface` keeps them best first, for the
@@ -208,11 +225,17 @@ class Interface:
     Note: ``len()`` works, so test an optional interface with ``is not None``, never by truth.
     """
 
-    __slots__ = ("_states", "notify")
+    __slots__ = ("_quiet", "_states", "notify", "status_only")
 
-    def __init__(self, notify: NotifyFn | None = None) -> None:
+    def __init__(self, notify: NotifyFn | None = None, *, status_only: bool = False) -> None:
         self._states: list[InterfaceState[Any]] = []
         self.notify: NotifyFn | None = notify
+        #: whether ``notify`` hears of status changes only (not of new states, nor of changes
+        #: of depth and cost alone)
+        self.status_only = status_only
+        #: whether a change of depth and cost alone is just a new key here: nothing to re-sort,
+        #: nobody to tell (stages.container re-keys such states in place)
+        self._quiet = notify is None or status_only
 
     def __len__(self) -> int:
         return len(self._states)
@@ -235,6 +258,15 @@ class Interface:
         """Whether some state is ENABLED."""
         return any(s._key[0] == 0 for s in self._states)
 
+    def _pop_enabled(self) -> InterfaceState[Any] | None:
+        """Take out and return the best state if it is ENABLED, else None (has_enabled and
+        pop_front in one)."""
+        state = self.front()
+        if state is None or state._key[0] != 0:
+            return None
+        self.remove(state)
+        return state
+
     @staticmethod
     def _initial_key(state: InterfaceState[Any]) -> tuple[int, int, float, int]:
         if state.incoming:
@@ -250,10 +282,15 @@ class Interface:
         """Insert a state sent by a stage; its priority comes from its single solution, if any."""
         if state.owner is not None:
             raise InternalError("an interface state can be added to only one interface")
-        state._key = self._initial_key(state)
+        # (_initial_key, inlined: every state a stage sends passes here)
+        if state.incoming:
+            c = state.incoming[0].cost
+            state._key = (0 if _isfinite(c) else 2, -1, c, next(_seq))
+        else:
+            state._key = self._initial_key(state)
         self._states.append(state)
         state.owner = self
-        if self.notify is not None:
+        if self.notify is not None and not self.status_only:
             self.notify(state, NEW)
 
     def remove(self, state: InterfaceState[Any]) -> None:
@@ -280,10 +317,12 @@ class Interface:
         self, state: InterfaceState[Any], key: tuple[int, int, float, int], status_changed: bool
     ) -> None:
         state._key = key
-        if self.notify is not None:
-            self.notify(
-                state, STATUS_CHANGED | PRIORITY_CHANGED if status_changed else PRIORITY_CHANGED
-            )
+        notify = self.notify
+        if notify is not None:
+            if status_changed:
+                notify(state, STATUS_CHANGED | PRIORITY_CHANGED)
+            elif not self.status_only:
+                notify(state, PRIORITY_CHANGED)
 
     def clear(self) -> None:
         """Drop every state."""
@@ -306,57 +345,85 @@ class SortedInterface(Interface):
     (``front``, ``has_enabled``, ``states``...). Keys are unique, so the order a reader sees is
     the same as if every change had been sorted in at once; only the work is saved (a state's
     priority usually changes right after it arrived).
+
+    Inside, the states are kept *best last*, with their keys negated (so that the list of
+    negated keys is ascending, for bisect): the states that come and go are mostly the best
+    ones (the deepest partial solutions), and at the end of a list they are appended and taken
+    without moving the others (in the stage benchmark a queue holds about 900 states).
     """
 
-    __slots__ = ("_keys", "_tail")
+    __slots__ = ("_nkeys", "_tail")
 
-    def __init__(self, notify: NotifyFn | None = None) -> None:
-        super().__init__(notify)
-        self._keys: list[tuple[int, int, float, int]] = []
+    def __init__(self, notify: NotifyFn | None = None, *, status_only: bool = False) -> None:
+        super().__init__(notify, status_only=status_only)
+        self._quiet = False  # a new priority moves the state
+        #: the negated keys of ``_states`` (best last), ascending
+        self._nkeys: list[tuple[int, int, float, int]] = []
         self._tail: list[InterfaceState[Any]] = []
 
     def __len__(self) -> int:
         return len(self._states) + len(self._tail)
 
     def _flush(self) -> None:
-        keys = self._keys
+        nkeys = self._nkeys
         states = self._states
         for st in self._tail:
             st._in_tail = False
             k = st._key
-            i = bisect_right(keys, k)
-            keys.insert(i, k)
-            states.insert(i, st)
+            nk = (-k[0], -k[1], -k[2], -k[3])
+            if not nkeys or nk > nkeys[-1]:  # the new best (the common case)
+                nkeys.append(nk)
+                states.append(st)
+            else:
+                i = bisect_left(nkeys, nk)  # (keys are unique: left or right alike)
+                nkeys.insert(i, nk)
+                states.insert(i, st)
         self._tail.clear()
 
     def states(self) -> list[InterfaceState[Any]]:
         if self._tail:
             self._flush()
-        return list(self._states)
+        return self._states[::-1]
 
     def front(self) -> InterfaceState[Any] | None:
         if self._tail:
             self._flush()
-        return self._states[0] if self._states else None
+        return self._states[-1] if self._states else None
 
     def has_enabled(self) -> bool:
         if self._tail:
             self._flush()
-        keys = self._keys
-        return bool(keys) and keys[0][0] == 0
+        nkeys = self._nkeys
+        return bool(nkeys) and nkeys[-1][0] == 0
+
+    def _pop_enabled(self) -> InterfaceState[Any] | None:
+        if self._tail:
+            self._flush()
+        nkeys = self._nkeys
+        if not nkeys or nkeys[-1][0] != 0:
+            return None
+        nkeys.pop()
+        state = self._states.pop()
+        state.owner = None
+        return state
 
     def add(self, state: InterfaceState[Any]) -> None:
         if state.owner is not None:
             raise InternalError("an interface state can be added to only one interface")
-        state._key = self._initial_key(state)
+        if state.incoming:  # (_initial_key, inlined)
+            c = state.incoming[0].cost
+            state._key = (0 if _isfinite(c) else 2, -1, c, next(_seq))
+        else:
+            state._key = self._initial_key(state)
         state._in_tail = True
         self._tail.append(state)
         state.owner = self
-        if self.notify is not None:
+        if self.notify is not None and not self.status_only:
             self.notify(state, NEW)
 
     def _index(self, state: InterfaceState[Any]) -> int:
-        i = bisect_left(self._keys, state._key)
+        k = state._key
+        i = bisect_left(self._nkeys, (-k[0], -k[1], -k[2], -k[3]))
         if i >= len(self._states) or self._states[i] is not state:
             raise InternalError("interface state is not where its priority says")
         return i
@@ -367,15 +434,17 @@ class SortedInterface(Interface):
             state._in_tail = False
         else:
             i = self._index(state)
-            del self._keys[i]
+            del self._nkeys[i]
             del self._states[i]
         state.owner = None
 
     def pop_front(self) -> InterfaceState[Any]:
         if self._tail:
             self._flush()
-        state = self._states.pop(0)
-        del self._keys[0]
+        if not self._states:
+            raise InternalError("pop_front() on an empty interface")
+        self._nkeys.pop()
+        state = self._states.pop()
         state.owner = None
         return state
 
@@ -383,25 +452,35 @@ class SortedInterface(Interface):
         self, state: InterfaceState[Any], key: tuple[int, int, float, int], status_changed: bool
     ) -> None:
         if not state._in_tail:
-            keys = self._keys
-            i = bisect_left(keys, state._key)
             states = self._states
-            if states[i] is not state:
-                raise InternalError("interface state is not where its priority says")
-            del keys[i]
-            del states[i]
-            state._in_tail = True
-            self._tail.append(state)
+            nkeys = self._nkeys
+            if states[-1] is state:  # the best state (most often): no search
+                nk = (-key[0], -key[1], -key[2], -key[3])
+                if len(nkeys) < 2 or nk > nkeys[-2]:
+                    nkeys[-1] = nk  # still the best: it stays where it is
+                else:
+                    states.pop()
+                    nkeys.pop()
+                    state._in_tail = True
+                    self._tail.append(state)
+            else:
+                i = self._index(state)
+                del nkeys[i]
+                del states[i]
+                state._in_tail = True
+                self._tail.append(state)
         state._key = key
-        if self.notify is not None:
-            self.notify(
-                state, STATUS_CHANGED | PRIORITY_CHANGED if status_changed else PRIORITY_CHANGED
-            )
+        notify = self.notify
+        if notify is not None:
+            if status_changed:
+                notify(state, STATUS_CHANGED | PRIORITY_CHANGED)
+            elif not self.status_only:
+                notify(state, PRIORITY_CHANGED)
 
     def clear(self) -> None:
         super().clear()
         for st in self._tail:
             st.owner = None
             st._in_tail = False
-        self._keys.clear()
+        self._nkeys.clear()
         self._tail.clear()

@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from stages.compute import Propagator
@@ -36,6 +37,8 @@ from tamp.errors import InternalError
 
 __all__ = ["Alternatives", "FeedView", "ParallelContainer"]
 
+_isfinite = math.isfinite
+
 
 class FeedView(Interface):
     """One child's view of its parallel container's shared queue: the states of the queue
@@ -54,9 +57,10 @@ class FeedView(Interface):
         if feed._tail:
             feed._flush()
         consumed = self._consumed
+        states = feed._states  # (best last)
         if not consumed:
-            return feed._states[0] if feed._states else None
-        for e in feed._states:
+            return states[-1] if states else None
+        for e in reversed(states):
             if e not in consumed:
                 return e
         return None
@@ -71,6 +75,12 @@ class FeedView(Interface):
         return self._first()
 
     def has_enabled(self) -> bool:
+        feed = self._feed  # (_first, inlined for the common case: nothing taken yet)
+        if feed._tail:
+            feed._flush()
+        if not self._consumed:
+            states = feed._states
+            return bool(states) and states[-1]._key[0] == 0
         e = self._first()
         return e is not None and e._key[0] == 0
 
@@ -79,6 +89,21 @@ class FeedView(Interface):
         if e is None:
             raise InternalError("pop_front() on an empty interface")
         self._consumed.add(e)
+        return self._container._take(e, self)
+
+    def _pop_enabled(self) -> InterfaceState[Any] | None:
+        consumed = self._consumed
+        if consumed:
+            e = self._first()
+        else:  # (_first, inlined for the common case: nothing taken yet)
+            feed = self._feed
+            if feed._tail:
+                feed._flush()
+            states = feed._states
+            e = states[-1] if states else None
+        if e is None or e._key[0] != 0:
+            return None
+        consumed.add(e)
         return self._container._take(e, self)
 
     def add(self, state: InterfaceState[Any]) -> None:
@@ -170,8 +195,11 @@ class ParallelContainer(ContainerBase):
 
     def _make_feed(self, forward: bool) -> SortedInterface:
         notify = self._feed_status_start if forward else self._feed_status_end
-        feed = SortedInterface(notify)
-        self._taken_all = Interface(notify)  # states every child took: still heard of
+        # (status changes only: a state's depth and cost reach the children's copies when they
+        # take them, and change most often of all)
+        feed = SortedInterface(notify, status_only=True)
+        # states every child took: still heard of
+        self._taken_all = Interface(notify, status_only=True)
         views = []
         for child in self._children:
             view = FeedView(feed, self)
@@ -188,7 +216,12 @@ class ParallelContainer(ContainerBase):
     def _take(self, external: InterfaceState[Any], view: FeedView) -> InterfaceState[Any]:
         """A child takes ``external`` from the shared queue: make its copy now."""
         internal = external.copy()
-        self._link(internal, external)
+        self._int2ext[internal] = external  # (_link, inlined)
+        lst = self._ext2int.get(external)
+        if lst is None:
+            self._ext2int[external] = [internal]
+        else:
+            lst.append(internal)
         n = self._taken.get(external, 0) + 1
         if n >= len(self._views):  # every child has it: out of the queue
             self._taken.pop(external, None)
@@ -259,6 +292,7 @@ class ParallelContainer(ContainerBase):
                 internal._key = (k0, k1, k2, next(_seq))
                 internal.owner = target
                 internal._in_tail = True
+                internal._back = None
                 target._tail.append(internal)
             else:
                 internal = external.copy()
@@ -296,7 +330,38 @@ class ParallelContainer(ContainerBase):
     ) -> None:
         """Lift a child's solution as a WrappedSolution (optionally re-costed)."""
         wrapped = WrappedSolution(solution, cost, comment)
-        self._lift(wrapped, solution.start, solution.end)  # type: ignore[arg-type]
+        start, end = solution.start, solution.end
+        int2ext = self._int2ext
+        ext_from = int2ext.get(start)  # type: ignore[arg-type]
+        next_starts = self.next_starts
+        if (
+            ext_from is None
+            or next_starts is None
+            or self._cost_term is not None
+            or end in int2ext
+            or not _isfinite(wrapped.cost)
+        ):
+            self._lift(wrapped, start, end)  # type: ignore[arg-type]
+            return
+        # The common case, a propagator child's solution from a state this container passed
+        # on to a new state: ContainerBase._lift and _store, inlined (a parallel container
+        # lifts every solution of its children; this path is about a tenth of the stage
+        # benchmark's time, and a separate copy keeps the attribute lookups monomorphic).
+        ext_to = end.copy()  # type: ignore[union-attr]
+        int2ext[end] = ext_to  # type: ignore[index]
+        self._ext2int[ext_to] = [end]  # type: ignore[list-item]
+        wrapped.creator = self
+        registry = self._task._all  # type: ignore[union-attr]
+        registry.append(wrapped)
+        wrapped.id = len(registry)
+        self._solutions.append(wrapped)
+        self._sorted_solutions = None
+        wrapped.start = ext_from
+        ext_from.outgoing.append(wrapped)
+        wrapped.end = ext_to
+        ext_to.incoming.append(wrapped)
+        next_starts.add(ext_to)
+        self._new_solution(wrapped)
 
 
 class Alternatives(ParallelContainer):

@@ -36,9 +36,11 @@ import numpy as np
 from stages._json import finite_or_none, jsonable
 from stages.compute import Propagator
 from stages.connector import Connector
+from stages.controller import Controller
 from stages.flags import Direction
 from stages.interface import InterfaceState
 from stages.introspection import stage_dict, statistics_dict
+from stages.physics_record import PhysicsRecord
 from stages.solution import Solution, SubTrajectory
 from stages.trajectory import JointTrajectory, Marker, SceneChange
 from tamp.core.scene import Scene
@@ -53,6 +55,7 @@ __all__ = [
     "StageRecord",
     "StateRecord",
     "TaskInfo",
+    "add_physics",
     "parse_solution_document",
     "read_solution_file",
     "robot_info",
@@ -169,7 +172,9 @@ class Segment:
     joints keep their values), ``"scene_change"`` (instantaneous) or ``"state"`` (a single
     state, e.g. a generator's). ``start`` / ``end`` are state ids. ``allowed_collisions`` are
     the pairs allowed while the segment runs (for a scene change: after it). ``cost`` is
-    infinite for a failed segment.
+    infinite for a failed segment. ``controller`` (trajectories only) says how the segment is
+    to be driven (:class:`~stages.controller.Controller`); None in files written before
+    controllers existed, and for stages that set none.
     """
 
     stage: int
@@ -184,6 +189,7 @@ class Segment:
     cost: float = 0.0
     comment: str = ""
     markers: tuple[Marker, ...] = ()
+    controller: Controller | None = None
 
     @property
     def duration(self) -> float:
@@ -198,7 +204,9 @@ class SolutionRecord:
     ``id`` is the framework's solution id; ``stage`` the stage that made it (the task for a
     complete solution, the failing stage for a failure); ``cost`` is infinite for a failure;
     ``failed_state`` the id of the state where a failure happened (a propagator's new state, a
-    generator's state, a connector's start), when there is one.
+    generator's state, a connector's start), when there is one. ``physics`` is what a physics
+    replay found (:class:`~stages.physics_record.PhysicsRecord`; None when it was not
+    replayed; see :func:`add_physics`).
     """
 
     id: int
@@ -209,6 +217,7 @@ class SolutionRecord:
     segments: tuple[Segment, ...]
     markers: tuple[Marker, ...] = ()
     failed_state: int | None = None
+    physics: PhysicsRecord | None = None
 
     @property
     def duration(self) -> float:
@@ -384,6 +393,7 @@ def _segment(sub: SubTrajectory, tables: _Tables, what: str) -> dict[str, Any]:
         "cost": finite_or_none(sub.cost),
         "comment": sub.comment,
         "markers": [m.to_dict() for m in sub.markers],
+        "controller": None if sub.controller is None else sub.controller.to_dict(),
     }
 
 
@@ -539,6 +549,38 @@ def _create_beside(out: Path) -> tuple[int, str]:
         except FileExistsError:
             continue
     raise FileExistsError(f"no free temporary name beside {out}")
+
+
+def add_physics(
+    path: str | os.PathLike[str], physics: Mapping[int, PhysicsRecord | Mapping[str, Any]]
+) -> Path:
+    """Store physics replay results in the solution file at ``path``: ``physics`` maps a
+    solution's ``id`` to its :class:`~stages.physics_record.PhysicsRecord` (or the same as
+    plain data), kept under that solution record's ``physics`` key (replacing an earlier one).
+    The file is validated before and after and rewritten atomically; raises InputError for an
+    unreadable file, an unknown solution id or a malformed record."""
+    out = Path(path)
+    read_solution_file(out)  # a valid file to begin with, with clear errors otherwise
+    data = json.loads(out.read_text(encoding="utf-8"))
+    by_id = {s["id"]: s for s in data["solutions"]}
+    for solution_id, record in physics.items():
+        if solution_id not in by_id:
+            raise InputError(f"no solution with id {solution_id}", where=str(out))
+        if not isinstance(record, PhysicsRecord):
+            record = PhysicsRecord.from_dict(record, f"solution {solution_id}: physics")
+        by_id[solution_id]["physics"] = record.to_dict()
+    parse_solution_document(data, str(out))  # what is written reads back
+    text = json.dumps(data, allow_nan=False)
+    fd, tmp = _create_beside(out)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    log.info("stored the physics replay of %d solution(s) in %s", len(physics), out)
+    return out
 
 
 # ============================================================================ reading
@@ -893,6 +935,18 @@ class _Parser:
         failed_state = r.opt(d, "failed_state", path, r.integer)
         if failed_state is not None:
             r.index(failed_state, f"{path}.failed_state", len(states), "state")
+        physics = None
+        if d.get("physics") is not None:
+            try:
+                physics = PhysicsRecord.from_dict(d["physics"], f"{path}.physics")
+            except InputError as error:
+                raise InputError(str(error), where=self.source) from None
+            first = physics.first_drift_segment
+            if first is not None and first > len(segments):  # len: the final settle
+                raise r.fail(
+                    f"{path}.physics.first_drift_segment",
+                    f"segment {first} does not exist (there are {len(segments)})",
+                )
         return SolutionRecord(
             id=self.key(d, "id", path, r.integer),
             stage=r.index(
@@ -904,6 +958,7 @@ class _Parser:
             segments=segments,
             markers=self.markers(d.get("markers", []), f"{path}.markers"),
             failed_state=failed_state,
+            physics=physics,
         )
 
     def segment(
@@ -946,6 +1001,16 @@ class _Parser:
                 raise r.expected(f"{path}.allowed_collisions[{i}]", "a pair of names", pair)
             allowed.append((names[0], names[1]))
         cost = d.get("cost")
+        controller = None
+        if d.get("controller") is not None:
+            where = f"{path}.controller"
+            try:
+                controller = Controller.from_dict(d["controller"], where)
+                if trajectory is None:
+                    raise InputError(f"{where}: only a trajectory segment has a controller")
+                controller.check_joints(len(trajectory.joint_names), where)
+            except InputError as error:
+                raise InputError(str(error), where=self.source) from None
         return Segment(
             stage=r.index(
                 self.key(d, "stage", path, r.integer), f"{path}.stage", len(stages), "stage"
@@ -961,6 +1026,7 @@ class _Parser:
             cost=math.inf if cost is None else r.number(cost, f"{path}.cost"),
             comment=r.opt(d, "comment", path, r.string, ""),
             markers=self.markers(d.get("markers", []), f"{path}.markers"),
+            controller=controller,
         )
 
     def trajectory(self, d: dict[str, Any], path: str, robot: RobotInfo) -> JointTrajectory:

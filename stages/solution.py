@@ -17,6 +17,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 from stages._json import finite_or_none
+from stages.controller import Controller
 from stages.trajectory import JointTrajectory, Marker, SceneChange
 from tamp.errors import InputError
 
@@ -94,9 +95,13 @@ class Solution:
 
 class SubTrajectory(Solution):
     """The solution of a compute stage: a timed joint trajectory, a scene change, or neither
-    (a generator's single state), with cost, comment and markers."""
+    (a generator's single state), with cost, comment and markers.
 
-    __slots__ = ("scene_change", "trajectory")
+    ``controller`` (trajectories only) says how the trajectory is to be driven: a
+    :class:`~stages.controller.Controller` (position, effort or compliant); None leaves it to
+    the executor's defaults (docs/replay.md)."""
+
+    __slots__ = ("controller", "scene_change", "trajectory")
 
     kind = "sub_trajectory"
 
@@ -108,6 +113,7 @@ class SubTrajectory(Solution):
         cost: float = 0.0,
         comment: str = "",
         markers: Iterable[Marker] = (),
+        controller: Controller | None = None,
     ) -> None:
         if trajectory is not None and not isinstance(trajectory, JointTrajectory):
             raise InputError(
@@ -121,9 +127,19 @@ class SubTrajectory(Solution):
             )
         if trajectory is not None and scene_change is not None:
             raise InputError("a SubTrajectory holds a trajectory or a scene change, not both")
+        if controller is not None:
+            if not isinstance(controller, Controller):
+                raise InputError(
+                    "SubTrajectory.controller must be a stages.controller.Controller, "
+                    f"got {type(controller).__name__}"
+                )
+            if trajectory is None:
+                raise InputError("a controller drives a trajectory; this SubTrajectory has none")
+            controller.check_joints(len(trajectory.joint_names), "SubTrajectory.controller")
         super().__init__(cost, comment, markers)
         self.trajectory = trajectory
         self.scene_change = scene_change
+        self.controller = controller
 
     @classmethod
     def failure(cls, comment: str, *, markers: Iterable[Marker] = ()) -> SubTrajectory:
@@ -137,6 +153,7 @@ class SubTrajectory(Solution):
         return {
             "trajectory": None if self.trajectory is None else self.trajectory.to_dict(),
             "scene_change": None if self.scene_change is None else self.scene_change.to_dict(),
+            "controller": None if self.controller is None else self.controller.to_dict(),
         }
 
 

@@ -70,8 +70,9 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 #: The shortest time a solver is given when a stage has (almost) no time left (s): planners
-#: refuse a zero budget, and a stage that is out of time is stopped by the framework anyway.
-MIN_BUDGET = 0.05
+#: refuse a zero budget. (It was 50 ms, which let a call near the task's deadline run that long
+#: past it; the framework does not start a step whose typical cost exceeds the time left.)
+MIN_BUDGET = 0.001
 
 
 # ---------------------------------------------------------------------------------- goals
@@ -252,13 +253,16 @@ def timed(
     acceleration_scale: float = 1.0,
     dt: float = 0.02,
     method: str = "toppra",
+    deadline: float = math.inf,
 ) -> JointTrajectory:
     """Time the full joint path ``path`` (M, nq) under the robot's limits (scaled) and keep the
     columns of ``group``'s joints. With ``checker`` a time-parameterised spline that would
-    collide is replaced (see :func:`tamp.motion.timing.time_parameterize`)."""
+    collide is replaced (see :func:`tamp.motion.timing.time_parameterize`); with a
+    ``deadline`` (perf_counter time) toppra is not tried when it would not end before it."""
     from tamp.motion.timing import time_parameterize
 
     idx, names = _group_joints(robot, group)
+    left = deadline - time.perf_counter()
     timing = time_parameterize(
         path,
         robot,
@@ -267,6 +271,7 @@ def timed(
         dt=dt,
         method=method,
         checker=checker,
+        time_limit=None if math.isinf(left) else max(left, 1e-6),
     )
     traj = timing.trajectory
     return JointTrajectory(
@@ -459,8 +464,10 @@ class Solver:
         pair: tuple[str, str] | None = None,
         fraction: float = 1.0,
         stats: Mapping[str, Any] | None = None,
+        deadline: float = math.inf,
     ) -> SolverResult:
-        """Time ``path`` (when it moves) and wrap it all up."""
+        """Time ``path`` (when it moves; by ``deadline``, perf_counter time) and wrap it all
+        up."""
         path = np.atleast_2d(np.asarray(path, dtype=float))
         trajectory = None
         if len(path) > 1 or success:
@@ -472,6 +479,7 @@ class Solver:
                 velocity_scale=self.velocity_scale,  # type: ignore[attr-defined]
                 acceleration_scale=self.acceleration_scale,  # type: ignore[attr-defined]
                 dt=self.dt,  # type: ignore[attr-defined]
+                deadline=deadline,
             )
         return SolverResult(
             success, trajectory, path, message, pair, float(fraction), dict(stats or {})
@@ -567,6 +575,7 @@ class SamplingPlanner(Solver):
         robot = checker.robot
         q0 = _start_q(robot, start)
         budget = min(_budget(budget), self.time_limit)
+        deadline = time.perf_counter() + budget  # for the whole call: IK, planning and timing
         if isinstance(goal, PoseGoal):
             goals, message, pair = _ik_goals(
                 robot,
@@ -595,7 +604,9 @@ class SamplingPlanner(Solver):
             options=self.options,
             resolution=self.resolution,
             simplify=self.simplify,
-            simplify_time=self.simplify_time,
+            # simplification runs after the planner's budget: bound it too (a quarter of the
+            # budget; with time to spare that is the configured simplify_time)
+            simplify_time=min(self.simplify_time, max(0.25 * budget, MIN_BUDGET)),
         )
         result = plan_motion(problem)
         stats: dict[str, Any] = {
@@ -628,7 +639,16 @@ class SamplingPlanner(Solver):
             if optimized.improved:
                 path = optimized.path
         message = f"{self.planner}: {len(path)} waypoints"
-        return self._result(robot, checker, path, group, success=True, message=message, stats=stats)
+        return self._result(
+            robot,
+            checker,
+            path,
+            group,
+            success=True,
+            message=message,
+            stats=stats,
+            deadline=deadline,
+        )
 
 
 # ---------------------------------------------------------------------------------- Cartesian
@@ -703,6 +723,7 @@ class CartesianPlanner(Solver):
         q0 = _start_q(robot, start)
         need = self.min_fraction if min_fraction is None else float(min_fraction)
         options = self._options(need)
+        deadline = time.perf_counter() + _budget(budget)
         if isinstance(goal, RelativeGoal):
             motion = cartesian_relative(
                 robot,
@@ -716,14 +737,13 @@ class CartesianPlanner(Solver):
                 group=group,
                 **options,
             )
-            return self._wrap(robot, checker, motion, group)
+            return self._wrap(robot, checker, motion, group, deadline)
         if isinstance(goal, PoseGoal):
             motion = cartesian_path(
                 robot, checker, q0, goal.X_WF, frame=goal.frame, group=group, **options
             )
-            return self._wrap(robot, checker, motion, group)
+            return self._wrap(robot, checker, motion, group, deadline)
         if isinstance(goal, WaypointsGoal):
-            deadline = time.perf_counter() + _budget(budget)
             return self._waypoints(robot, checker, q0, goal, group, need, deadline)
         q1 = _goal_q(robot, goal, q0, group)
         frame = robot.end_effector().tool_frame.name if robot.end_effectors else None
@@ -734,7 +754,7 @@ class CartesianPlanner(Solver):
         motion = cartesian_path(
             robot, checker, q0, frame_pose(robot, q1, frame), frame=frame, group=group, **options
         )
-        result = self._wrap(robot, checker, motion, group)
+        result = self._wrap(robot, checker, motion, group, deadline)
         if result:
             gap = float(np.abs(result.end_q - q1).max())
             if gap > self.joint_tolerance:
@@ -749,7 +769,7 @@ class CartesianPlanner(Solver):
                 )
         return result
 
-    def _wrap(self, robot, checker, motion, group: str) -> SolverResult:
+    def _wrap(self, robot, checker, motion, group: str, deadline: float) -> SolverResult:
         message = "completed" if motion.success and motion.fraction >= 1.0 else motion.message
         return self._result(
             robot,
@@ -760,6 +780,7 @@ class CartesianPlanner(Solver):
             message=message,
             pair=motion.pair,
             fraction=motion.fraction,
+            deadline=deadline,
         )
 
     def _waypoints(
@@ -787,6 +808,7 @@ class CartesianPlanner(Solver):
                     success=False,
                     message=f"out of time after waypoint {k} of {n}",
                     fraction=k / n,
+                    deadline=deadline,
                 )
             motion = cartesian_path(
                 robot, checker, q, X, frame=goal.frame, group=group, **self._options(1.0)
@@ -805,9 +827,16 @@ class CartesianPlanner(Solver):
                     message=f"waypoint {k + 1} of {n}: {motion.message}",
                     pair=motion.pair,
                     fraction=fraction,
+                    deadline=deadline,
                 )
         return self._result(
-            robot, checker, np.vstack(parts), group, success=True, message="completed"
+            robot,
+            checker,
+            np.vstack(parts),
+            group,
+            success=True,
+            message="completed",
+            deadline=deadline,
         )
 
 
@@ -860,6 +889,7 @@ class JointInterpolationPlanner(Solver):
             raise self._refuse(goal)
         robot = checker.robot
         q0 = _start_q(robot, start)
+        deadline = time.perf_counter() + _budget(budget)
         if isinstance(goal, PoseGoal):
             goals, message, pair = _ik_goals(
                 robot,
@@ -890,4 +920,5 @@ class JointInterpolationPlanner(Solver):
             message=motion.message,
             pair=motion.pair,
             fraction=motion.fraction,
+            deadline=deadline,
         )

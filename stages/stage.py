@@ -8,6 +8,13 @@ and :mod:`stages.parallel`.
 Stopping: between any two compute calls the framework checks for a preempt request and the
 task's deadline. A long compute should poll :meth:`Stage.should_stop` (or give
 :meth:`Stage.time_left` to its solver) so that it returns promptly.
+
+Steps that cannot be interrupted (building a collision checker, a Cartesian path) would still
+run past the deadline when they start just before it; so, when the task has a deadline, a
+compute call is not started when the *typical cost* of its kind (its stage's class and name,
+measured in this process: :mod:`stages.step_costs`) exceeds the time left, and the plan stops
+with TIMEOUT. This only acts when the budget is about to run out: with time to spare, what is
+planned does not depend on it.
 """
 
 from __future__ import annotations
@@ -15,7 +22,7 @@ from __future__ import annotations
 import enum
 import logging
 import math
-from bisect import bisect_right
+from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from time import perf_counter
@@ -38,6 +45,7 @@ from stages.interface import (
 )
 from stages.properties import PropertyMap
 from stages.solution import Solution, SubTrajectory
+from stages.step_costs import WINDOW, step_costs
 from tamp.errors import InputError, InternalError
 
 __all__ = ["InitProblem", "Stage", "StageTreeError", "StopReason"]
@@ -47,6 +55,23 @@ logger = logging.getLogger(__name__)
 INF = math.inf
 _isfinite = math.isfinite
 _PRUNED_KEY = (2, -1, INF, 0)
+
+#: A call's duration counts for its kind's typical cost when it took less than this part of the
+#: time it had (see stages.step_costs).
+_NATURAL = 0.9
+
+
+def typical_step_cost(stage: Stage) -> float:
+    """The typical duration (s) of a compute call of ``stage``'s kind (see
+    :mod:`stages.step_costs`); 0 when none was measured yet."""
+    return step_costs.typical(stage._cost_kind, stage._durations)
+
+
+def _learn_step_costs(stages: Iterable[Stage]) -> None:
+    """Keep the durations of this run's compute calls for the next runs."""
+    for stage in stages:
+        if stage._durations:
+            step_costs.learn(stage._cost_kind, stage._durations)
 
 
 class StopReason(enum.Enum):
@@ -115,8 +140,8 @@ class _TaskLike(Protocol):
     _preempt_requested: bool
     _deadline: float
     _seed: int
-
-    def _register(self, solution: Solution) -> None: ...
+    #: every solution and failure of the run, in order of creation (``id`` = position + 1)
+    _all: list[Solution]
 
 
 def _as_state(value: Any, stage: Stage, what: str) -> InterfaceState[Any]:
@@ -143,11 +168,21 @@ def _as_solution(value: Any, stage: Stage) -> Solution:
     )
 
 
-def _attach(solution: Solution, start: InterfaceState[Any], end: InterfaceState[Any]) -> None:
+def _cost_of(solution: Solution) -> float:
+    return solution.cost
+
+
+def _attach(
+    solution: Solution, start: InterfaceState[Any], end: InterfaceState[Any], parent: Any
+) -> None:
+    """Link ``solution`` to its states, both of which existed before; ``parent`` is the
+    creator's container (chains through ``end`` change: see ``ContainerBase._chain_epoch``)."""
     solution.start = start
     start.outgoing.append(solution)
     solution.end = end
     end.incoming.append(solution)
+    if parent is not None:
+        parent._chain_epoch += 1
 
 
 class Stage:
@@ -166,8 +201,46 @@ class Stage:
       a constant; None keeps the costs the stage's code gives.
     """
 
+    # Slots for the framework's own attributes (a subclass keeps a __dict__ for its own): a
+    # stage has over 30 attributes, and CPython 3.11 stops sharing the keys of instance dicts
+    # that large, so every attribute access in the framework's hot paths went through a
+    # dictionary lookup (about 8 % of the stage benchmark's time).
+    __slots__ = (
+        "__dict__",
+        "__weakref__",
+        "_budget",
+        "_call_deadline",
+        "_call_start",
+        "_cost_kind",
+        "_cost_term",
+        "_durations",
+        "_forwarded",
+        "_interface_props",
+        "_rng",
+        "_solution_callbacks",
+        "_solutions",
+        "_sorted_solutions",
+        "_task",
+        "_timeout",
+        "compute_time",
+        "ends",
+        "failures",
+        "id",
+        "name",
+        "next_starts",
+        "num_failures",
+        "parent",
+        "prev_ends",
+        "properties",
+        "runs",
+        "starts",
+    )
+
     kind = "stage"
     _required = UNKNOWN
+    #: whether this stage computes itself (containers run their children: their own calls are
+    #: not steps of a kind)
+    _leaf = True
     #: whether a failure of this stage may prune (a Merger's failed combination does not: the
     #: next combination may succeed)
     _failures_prune = True
@@ -219,9 +292,9 @@ class Stage:
         #: push interfaces: where this stage writes states (set by the parent)
         self.prev_ends: Interface | None = None
         self.next_starts: Interface | None = None
-        #: successful solutions, cheapest first
-        self.solutions: list[Solution] = []
-        self._solution_costs: list[float] = []
+        # successful solutions in order of creation (``solutions`` sorts them when read)
+        self._solutions: list[Solution] = []
+        self._sorted_solutions: list[Solution] | None = []
         #: failed attempts, in the order they happened
         self.failures: list[Solution] = []
         self.num_failures = 0
@@ -240,8 +313,21 @@ class Stage:
         self._call_start = 0.0
         self._call_deadline = INF
         self._rng: np.random.Generator | None = None
+        #: the kind of this stage's compute calls, and this run's natural durations of them (s)
+        self._cost_kind: tuple[str, str] = (type(self).__qualname__, name)
+        self._durations: deque[float] = deque(maxlen=WINDOW)
 
     # ------------------------------------------------------------------ tree
+    @property
+    def solutions(self) -> list[Solution]:
+        """The successful solutions, cheapest first (equal costs in order of creation). Sorted
+        when read after a change, not at every new solution (a container keeps thousands);
+        treat the list as read-only."""
+        ordered = self._sorted_solutions
+        if ordered is None:
+            ordered = self._sorted_solutions = sorted(self._solutions, key=_cost_of)
+        return ordered
+
     @property
     def path(self) -> str:
         """Names from the root to this stage, joined by '/'."""
@@ -335,8 +421,8 @@ class Stage:
     def reset(self) -> None:
         """Forget everything of the previous planning run. Extend it (call super) to reset
         state of your own."""
-        self.solutions = []
-        self._solution_costs = []
+        self._solutions = []
+        self._sorted_solutions = []
         self.failures = []
         self.num_failures = 0
         self.compute_time = 0.0
@@ -344,6 +430,7 @@ class Stage:
         self._rng = None
         self._call_start = 0.0
         self._call_deadline = INF
+        self._durations = deque(maxlen=WINDOW)
         self.starts = None
         self.ends = None
         self.prev_ends = None
@@ -400,22 +487,39 @@ class Stage:
         raise NotImplementedError
 
     def _run_compute(self) -> None:
-        """One compute call, after checking the task's stop conditions."""
+        """One compute call, after checking the task's stop conditions and, with a deadline
+        ahead, whether the typical cost of this kind of step fits in the time left (see the
+        module docstring). Containers override it (they are not steps of a kind)."""
         task = self._task
         if task is None:
             raise InternalError(f"stage {self.path!r} computes outside a task")
         if task._preempt_requested:
             raise _StopPlanning(StopReason.PREEMPTED)
         t0 = perf_counter()
-        if t0 >= task._deadline:
+        deadline = task._deadline
+        if deadline != INF and (t0 >= deadline or t0 + typical_step_cost(self) > deadline):
             raise _StopPlanning(StopReason.TIMEOUT)
         self._call_start = t0
         self._call_deadline = INF if self._timeout is None else t0 + self._timeout
         try:
             self._compute()
         finally:
-            self.compute_time += perf_counter() - t0
+            dt = perf_counter() - t0
+            # a call a limit may have cut short does not count for the typical cost
+            timeout, budget = self._timeout, self._budget
+            if timeout is None and budget is None:
+                natural = dt < _NATURAL * (deadline - t0)
+            else:
+                limit = deadline - t0
+                if timeout is not None and timeout < limit:
+                    limit = timeout
+                if budget is not None and budget - self.compute_time < limit:
+                    limit = budget - self.compute_time
+                natural = dt < _NATURAL * limit
+            self.compute_time += dt
             self.runs += 1
+            if natural and not task._preempt_requested:
+                self._durations.append(dt)
 
     # ------------------------------------------------------------------ framework: solutions
     def _compute_cost(
@@ -444,12 +548,12 @@ class Stage:
     ) -> None:
         """Register the solution with this stage (and the task); report failures to the parent."""
         solution.creator = self
-        self._task._register(solution)  # type: ignore[union-attr]
-        cost = solution.cost
-        if _isfinite(cost):
-            i = bisect_right(self._solution_costs, cost)
-            self._solution_costs.insert(i, cost)
-            self.solutions.insert(i, solution)
+        registry = self._task._all  # type: ignore[union-attr]
+        registry.append(solution)
+        solution.id = len(registry)
+        if _isfinite(solution.cost):
+            self._solutions.append(solution)
+            self._sorted_solutions = None
         else:
             self.num_failures += 1
             self.failures.append(solution)
@@ -460,8 +564,9 @@ class Stage:
         if self._solution_callbacks:
             for cb in self._solution_callbacks:
                 cb(solution)
-        if self.parent is not None and _isfinite(solution.cost):
-            self.parent._on_child_solution(solution)
+        parent = self.parent
+        if parent is not None and _isfinite(solution.cost):
+            parent._on_child_solution(solution)
 
     def _forward_properties(self, source: InterfaceState[Any], dest: InterfaceState[Any]) -> None:
         src = source.properties
@@ -480,13 +585,17 @@ class Stage:
         sol.start = start
         start.outgoing.append(sol)
         sol.end = end
-        end.incoming.append(sol)
+        end.incoming.append(sol)  # both states are new: no chain changes
         if _isfinite(sol.cost):
             prev_ends.add(start)
             next_starts.add(end)
         else:
             start._key = end._key = _PRUNED_KEY
-        self._new_solution(sol)
+        if self._solution_callbacks:  # (_new_solution, inlined: compute stages only)
+            for cb in self._solution_callbacks:
+                cb(sol)
+        if _isfinite(sol.cost) and self.parent is not None:
+            self.parent._on_child_solution(sol)
 
     def _send_forward(
         self, start: InterfaceState[Any], end: InterfaceState[Any], sol: Solution
@@ -496,18 +605,31 @@ class Stage:
             raise InputError(f"stage {self.path!r} cannot send forward: it does not write its end")
         if self._cost_term is not None:
             self._compute_cost(sol, start, end)
-        self._store(sol, start, None)
+        ok = _isfinite(sol.cost)
+        if ok:  # (_store, inlined for a success: every propagation is one)
+            sol.creator = self
+            registry = self._task._all  # type: ignore[union-attr]
+            registry.append(sol)
+            sol.id = len(registry)
+            self._solutions.append(sol)
+            self._sorted_solutions = None
+        else:
+            self._store(sol, start, None)
         if self._forwarded:
             self._forward_properties(start, end)
         sol.start = start
         start.outgoing.append(sol)
         sol.end = end
-        end.incoming.append(sol)
-        if _isfinite(sol.cost):
+        end.incoming.append(sol)  # a new end: no chain back changes
+        if ok:
             next_starts.add(end)
         else:
             end._key = _PRUNED_KEY
-        self._new_solution(sol)
+        if self._solution_callbacks:  # (_new_solution, inlined: compute stages only)
+            for cb in self._solution_callbacks:
+                cb(sol)
+        if ok and self.parent is not None:
+            self.parent._on_child_solution(sol)
 
     def _send_backward(
         self, start: InterfaceState[Any], end: InterfaceState[Any], sol: Solution
@@ -522,15 +644,16 @@ class Stage:
         self._store(sol, None, end)
         if self._forwarded:
             self._forward_properties(end, start)
-        sol.start = start
-        start.outgoing.append(sol)
-        sol.end = end
-        end.incoming.append(sol)
+        _attach(sol, start, end, self.parent)  # the end existed: chains back through it grow
         if _isfinite(sol.cost):
             prev_ends.add(start)
         else:
             start._key = _PRUNED_KEY
-        self._new_solution(sol)
+        if self._solution_callbacks:  # (_new_solution, inlined: compute stages only)
+            for cb in self._solution_callbacks:
+                cb(sol)
+        if _isfinite(sol.cost) and self.parent is not None:
+            self.parent._on_child_solution(sol)
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.path!r}>"

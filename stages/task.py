@@ -12,10 +12,8 @@ within its polling interval.
 
 from __future__ import annotations
 
-import gc
 import logging
 import math
-import threading
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from time import perf_counter
@@ -28,41 +26,20 @@ from stages.flags import GENERATE
 from stages.interface import Interface
 from stages.introspection import default_state_encoder, task_to_dict
 from stages.solution import Solution
-from stages.stage import InitProblem, Stage, StageTreeError, StopReason, _StopPlanning
+from stages.stage import (
+    InitProblem,
+    Stage,
+    StageTreeError,
+    StopReason,
+    _learn_step_costs,
+    _StopPlanning,
+)
+from tamp.core.gc_pause import pause_gc as _pause_gc
 from tamp.errors import InputError
 
 __all__ = ["PlanResult", "StopReason", "Task"]
 
 logger = logging.getLogger(__name__)
-
-
-class _GcPause:
-    """Pause CPython's cyclic garbage collector while any plan runs (reference counted, so
-    overlapping plans in several threads restore it once, when the last one ends).
-
-    Why: a planning run builds one large web of states and solutions that point at each other;
-    all of it stays alive until the next run, yet the collector would traverse it again and
-    again (about half the framework's own time in the stage benchmark). Garbage without cycles
-    is still freed at once; cyclic garbage made meanwhile is collected when the plan returns.
-    """
-
-    _lock = threading.Lock()
-    _depth = 0
-    _was_enabled = False
-
-    def __enter__(self) -> None:
-        with _GcPause._lock:
-            if _GcPause._depth == 0:
-                _GcPause._was_enabled = gc.isenabled()
-                if _GcPause._was_enabled:
-                    gc.disable()
-            _GcPause._depth += 1
-
-    def __exit__(self, *exc: object) -> None:
-        with _GcPause._lock:
-            _GcPause._depth -= 1
-            if _GcPause._depth == 0 and _GcPause._was_enabled:
-                gc.enable()
 
 
 class _NoPause:
@@ -118,7 +95,7 @@ class Task(SerialContainer):
         self._preempt_requested = False
         self._deadline = math.inf
         self._seed = 0
-        self._counter = 0
+        #: every solution and failure of the run; stages append theirs (see Stage._store)
         self._all: list[Solution] = []
         self._task_callbacks: list[Callable[[Solution], None]] = []
         self._step_callbacks: list[Callable[[Task], None]] = []
@@ -184,7 +161,10 @@ class Task(SerialContainer):
             raise InputError(f"timeout must be a number of seconds >= 0 or None, got {timeout!r}")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise InputError(f"seed must be a non-negative integer, got {seed!r}")
-        with _GcPause() if pause_gc else _NoPause():
+        # (a planning run builds one large web of states and solutions that point at each
+        # other; the collector would traverse all of it again and again: about half the
+        # framework's own time in the stage benchmark)
+        with _pause_gc() if pause_gc else _NoPause():
             return self._plan(max_solutions, timeout, seed)
 
     def _plan(self, max_solutions: int | None, timeout: float | None, seed: int) -> PlanResult:
@@ -195,7 +175,7 @@ class Task(SerialContainer):
             t0 = perf_counter()
             self._deadline = math.inf if timeout is None else t0 + float(timeout)
             while True:
-                if max_solutions is not None and len(self.solutions) >= max_solutions:
+                if max_solutions is not None and len(self._solutions) >= max_solutions:
                     reason = StopReason.ENOUGH_SOLUTIONS
                     break
                 if not self._can_compute():
@@ -218,6 +198,7 @@ class Task(SerialContainer):
         finally:
             self._preempt_requested = False
             self._deadline = math.inf
+            _learn_step_costs(s for s in self.walk() if s._leaf)
         elapsed = perf_counter() - t0
         explanation = None if self.solutions else self.explain_failure()
         self._last = PlanResult(reason, tuple(self.solutions), steps, elapsed, explanation)
@@ -240,11 +221,6 @@ class Task(SerialContainer):
         return task_to_dict(self, state_encoder=state_encoder, include_states=include_states)
 
     # ------------------------------------------------------------------ framework
-    def _register(self, solution: Solution) -> None:
-        self._counter += 1
-        solution.id = self._counter
-        self._all.append(solution)
-
     def _new_solution(self, solution: Solution) -> None:
         super()._new_solution(solution)
         if not solution.is_failure:
@@ -254,7 +230,6 @@ class Task(SerialContainer):
     def _prepare(self, seed: int) -> None:
         self.reset()
         self._seed = seed
-        self._counter = 0
         self._all = []
         self._last = None
         problems: list[InitProblem] = []

@@ -98,12 +98,12 @@ class ScriptedCosts:
 
     def next(self) -> float:
         """The next cost; raises InternalError when exhausted (a broken test script)."""
-        if not self.costs:
+        costs = self.costs
+        if not costs:
             raise InternalError("scripted costs are exhausted")
-        c = self.costs[0]
-        if self.finite or len(self.costs) > 1:
-            self.costs.popleft()
-        return c
+        if self.finite or len(costs) > 1:
+            return costs.popleft()
+        return costs[0]
 
 
 def _script(costs: ScriptedCosts | Iterable[float]) -> ScriptedCosts:

@@ -7,8 +7,9 @@ numba afterwards), the first collision checker of a robot builds its sphere mode
 and the first time parameterisation imports toppra (about 2 s, matplotlib included). Charged
 to a budget, that made a cold run find nothing where a warm one succeeds. :func:`warm_up` does
 all of it once per process for a robot, on a small problem that runs every kernel the planners
-use (single, batch, discrete and continuous motion checks, IK, RRT-Connect, Cartesian paths,
-time parameterisation, signed distances), and says how long it took. ``Task.plan`` and the
+use (single, batch, discrete and continuous motion checks, IK, RRT-Connect and its compiled
+shortcutter, Cartesian paths, time parameterisation, signed distances), and says how long it
+took. ``Task.plan`` and the
 pipeline call it before their clocks start; ``tamp warmup`` runs it at setup.
 """
 
@@ -125,6 +126,7 @@ def _exercise(robot) -> None:
         if checker.is_valid(far):
             plan(PlanningProblem(checker, q0, [far], group=group, seed=0, time_limit=30.0))
         path = result.path if result else np.stack([q0, q1])
+        _shortcut(checker, group, q0)
         time_parameterize(path, robot)
         cartesian_relative(robot, checker, q0, direction=(0.0, 0.0, -1.0), distance=0.03)
         held = RobotState(scene, q0, robot.joint_names)
@@ -133,6 +135,30 @@ def _exercise(robot) -> None:
         held_checker = checker_for(robot, held_scene)
         held_checker.is_valid(q0)
         held_checker.check_motion(q0, q1, continuous=True)
+
+
+def _shortcut(checker, group: str, q0: np.ndarray) -> None:
+    """Compile (or load) the compiled shortcutter: a plan's path may be a straight line, which
+    it does not shorten, so it runs here on a path of three states."""
+    from tamp.motion.compiled_shortcut import available, shortcut_path
+    from tamp.motion.group_space import GroupSpace
+    from tamp.motion.metrics import make_metric
+    from tamp.motion.planning import planning_indices
+
+    robot = checker.robot
+    indices = planning_indices(robot, group)
+    space = GroupSpace(
+        checker,
+        indices,
+        q0.copy(),
+        robot.lower[indices].copy(),
+        robot.upper[indices].copy(),
+        make_metric("l2", len(indices)),
+        0.01,
+    )
+    if available(space):
+        x0 = q0[indices]
+        shortcut_path(space, np.stack([x0, x0, x0]), np.random.default_rng(0))
 
 
 def _poses(robot) -> tuple[str, ...]:

@@ -1,4 +1,6 @@
-"""``tamp bench tasks [--tasks a,b] [--repeat N] [--json]``: the task specs planned end to end.
+"""``tamp bench tasks [--tasks a,b] [--robots r,s] [--repeat N] [--json]``: the task specs
+planned end to end (with ``--robots``, each task's spec for each robot: ``TASK.yaml`` for the
+Panda, ``TASK_ROBOT.yaml`` for another, reported as ``TASK@ROBOT``).
 
 For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place``,
 ``blocks_sussman``, ``cluttered_pick``, ``sort_bottles``, ``nonmonotonic``, ``hanoi3`` and
@@ -15,7 +17,8 @@ For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place`
   it learned from geometry;
 - ``sim_success``, ``liquid_in_glass`` and ``sim_speed``: the best solution replayed in pybullet
   (``tamp simulate``): its verdict, the fraction of the liquid that ends in the pour's target, and
-  simulated seconds per wall second;
+  simulated seconds per wall second (target >= 5, issue 18); ``sim_cpu_speed``: simulated seconds
+  per CPU second of the replay's thread, the same figure less disturbed by other processes;
 - ``dense_check_ok``: the ten-solution file passes ``tamp check`` (dense exact check,
   continuity, limits).
 
@@ -102,6 +105,7 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
         "sim_success": bool(sim),
         "liquid_in_glass": in_target[0] if in_target else None,
         "sim_speed": sim.sim_speed,
+        "sim_cpu_speed": sim.sim_seconds / sim.cpu_seconds if sim.cpu_seconds > 0 else None,
         "symbolic_plans_tried": len(ten.rounds),
         "feedback_facts": list(ten.learned),
         "dense_check_states": report.states,
@@ -113,14 +117,24 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="tamp bench tasks", description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", default=",".join(DEFAULT_TASKS), help="comma-separated names")
     parser.add_argument("--repeat", type=int, default=3, help="runs for first_solution_s")
+    parser.add_argument(
+        "--robots",
+        default=None,
+        help="comma-separated robots (panda,xarm6): TASK for the Panda, TASK_ROBOT for another; "
+        "reported as TASK@ROBOT",
+    )
     parser.add_argument("--json", action="store_true", help="end with one JSON line of figures")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error(f"--repeat must be >= 1, got {args.repeat}")
     logging.getLogger().setLevel(logging.WARNING)
     names = [n.strip() for n in args.tasks.split(",") if n.strip()]
+    runs = [(n, n) for n in names]  # (reported as, spec)
+    if args.robots is not None:
+        robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+        runs = [(f"{n}@{r}", n if r == "panda" else f"{n}_{r}") for n in names for r in robots]
     known = sorted(p.stem for p in SPECS_DIR.glob("*.yaml"))
-    unknown = [n for n in names if n not in known]
+    unknown = [spec for _, spec in runs if spec not in known]
     if unknown:
         print(f"tamp bench tasks: unknown task(s) {', '.join(unknown)}; known: {', '.join(known)}")
         return 2
@@ -132,8 +146,8 @@ def main(argv: list[str] | None = None) -> int:
         "database is filled by each task's first (untimed) run"
     )
     figures: dict[str, Any] = {}
-    for name in names:
-        f = measure_task(name, repeat=args.repeat)
+    for name, spec in runs:
+        f = measure_task(spec, repeat=args.repeat)
         figures[name] = f
         stage = ", ".join(f"{k} {v:.2f}" for k, v in f["stage_time_s"].items())
         print(
@@ -141,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
             f"10 solutions {f['ten_solutions_s']:.2f} s ({f['solutions']} found), symbolic "
             f"{f['symbolic_plan_s'] * 1000:.1f} ms; stage time by action: {stage}; dense check "
             f"{'ok' if f['dense_check_ok'] else 'FAILED'}; physics replay "
-            f"{'ok' if f['sim_success'] else 'FAILED'} ({f['sim_speed']:.1f}x real time"
+            f"{'ok' if f['sim_success'] else 'FAILED'} ({f['sim_speed']:.1f}x real time, "
+            f"{f['sim_cpu_speed'] or 0:.1f}x per CPU s"
             + (
                 f", liquid in glass {f['liquid_in_glass']:.0%}"
                 if f["liquid_in_glass"] is not None

@@ -1,13 +1,17 @@
 """``tamp plan TASK.yaml``: plan a task spec end to end and write its solution file.
 
 ``tamp plan TASK.yaml [--out FILE] [--solutions K] [--timeout S] [--seed N] [--view]
-[--port P] [--no-browser] [--json]``
+[--port P] [--no-browser] [--simulate] [--json]``
 
 Prints the symbolic plan, a table of the stage tree (solutions, failures, compute time per
 stage) and the best cost; writes the solution file (default ``out/<task>_solution.json``);
-``--view`` then serves it in the web viewer on 127.0.0.1 until Ctrl-C. Exit status 0 with a
-solution, 1 without one (the explanation names the action, the stage and the reason), 2 for a
-spec that cannot be read (file:line and key).
+``--view`` serves the task in the web viewer on 127.0.0.1 while it plans (counts, solutions
+and failures as they are found, a Stop button) and the written file afterwards, until Ctrl-C.
+``--simulate`` replays every solution in physics (``tamp simulate``), marks in the file
+those that fail (each solution record's ``physics``, docs/replay.md) and prints the best by
+physics: the cheapest that passes. Exit status 0 with a solution, 1 without one (the
+explanation names the action, the stage and the reason), 2 for a spec that cannot be read
+(file:line and key).
 """
 
 from __future__ import annotations
@@ -94,6 +98,9 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--port", type=int, default=8080, help="viewer port on 127.0.0.1")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
     parser.add_argument("--json", action="store_true", help="last line: one JSON object")
+    parser.add_argument(
+        "--simulate", action="store_true", help="replay every solution in physics, rank by it"
+    )
     args = parser.parse_args(argv)
     if args.solutions is not None and args.solutions < 1:
         parser.error(f"--solutions must be >= 1, got {args.solutions}")
@@ -107,10 +114,23 @@ def main(argv: list[str]) -> int:
 
     spec = load_task_spec(args.task)
     out = args.out or Path("out") / f"{spec.name}_solution.json"
-    run = run_pipeline(spec, solutions=args.solutions, timeout=args.timeout, seed=args.seed)
+    live = _live_view(spec, args.port, not args.no_browser) if args.view else None
+    try:
+        run = run_pipeline(
+            spec,
+            solutions=args.solutions,
+            timeout=args.timeout,
+            seed=args.seed,
+            on_task=None if live is None else live.watch,
+        )
+    except BaseException:
+        if live is not None:
+            live.close()
+        raise
     print(format_summary(run))
     path = run.write(out)
     print(f"wrote {path}")
+    physics = _simulate(path) if args.simulate and run.result else None
     if args.json:
         result = run.result
         print(
@@ -124,17 +144,61 @@ def main(argv: list[str]) -> int:
                     "plan": [a.label for a in run.actions],
                     "explanation": run.explanation() or None,
                     "out": str(path),
+                    **({} if physics is None else {"physics": physics}),
                 }
             )
         )
-    if args.view:
-        from web_viewer.cli import main as view
-
-        view_args = [str(path), "--port", str(args.port), "--play"]
-        if args.no_browser:
-            view_args.append("--no-browser")
-        view(view_args)
+    if live is not None:
+        try:
+            live.finish(path, reason=run.result.reason.value)
+            print(f"tamp plan: {path} at {live.url} (Ctrl-C to stop)", flush=True)
+            live.serve()
+        finally:
+            live.close()
     return 0 if run.result else 1
+
+
+def _live_view(spec: Any, port: int, open_browser: bool) -> Any:
+    """The viewer that serves the task while it plans (``--view``): it starts when the
+    first stage tree is built, shows the counts and solutions as they are found, and its
+    Stop button preempts planning (web_viewer.live)."""
+    from web_viewer.live import LiveView
+
+    def started(url: str) -> None:
+        print(f"tamp plan: planning {spec.name}, live at {url}", flush=True)
+
+    return LiveView(spec.robot, port=port, open_browser=open_browser, on_start=started)
+
+
+def _simulate(path: Path) -> dict[str, Any]:
+    """``--simulate``: replay every solution of the written file in pybullet physics
+    (tasks.replay, seed 0), store each one's verdict and track in the file (the solution
+    record's ``physics``), print them and the best by physics: those that pass first, then
+    by cost. Returns ``{"verdicts", "order", "best"}`` (indices of the file's solutions,
+    cheapest first; ``best`` None when none passes)."""
+    from stages.record import read_solution_file
+    from tasks.replay import physics_order, simulate_solutions
+
+    reports = simulate_solutions(path, seed=0)
+    costs = [s.cost for s in read_solution_file(path).successes]
+    order = physics_order(reports, costs)
+    for k, report in enumerate(reports):
+        verdict = "passes" if report else "FAILS: " + "; ".join(report.reasons)
+        print(f"physics: solution {k} (cost {costs[k]:.2f} s) {verdict}")
+    best = order[0] if order and reports[order[0]] else None
+    passing = sum(bool(r) for r in reports)
+    if best is None:
+        print(f"physics: none of the {len(reports)} solution(s) passes (marked in {path})")
+    else:
+        print(
+            f"physics: {passing} of {len(reports)} pass; best by physics: solution {best} "
+            f"(cost {costs[best]:.2f} s); verdicts stored in {path}"
+        )
+    return {
+        "verdicts": ["success" if r else "failure" for r in reports],
+        "order": order,
+        "best": best,
+    }
 
 
 if __name__ == "__main__":

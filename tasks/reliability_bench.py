@@ -10,7 +10,9 @@ time, does a cold machine plan what a warm one plans, and is bad input refused c
   over every planner of :data:`tamp.motion.planning.PLANNERS` (a narrow-passage problem:
   the hand into an open box, budgets 10, 50, 200 ms) and ``Task.plan`` of the
   pick-pour-place (budgets 10 ms to 1 s, 3 seeds); ``timeout_within_tolerance`` the fraction
-  within the limit plus 10 % or plus 5 ms, whichever is larger; the worst calls are listed.
+  within the limit plus 10 % or plus 5 ms, whichever is larger; the worst calls are listed, and
+  ``timeout_misses`` lists every call outside the tolerance. The load average when it ran is
+  ``load_average`` (a busy machine stretches every call).
 - ``fuzz_cases``, ``fuzz_tracebacks``, ``fuzz_hangs``: ``--fuzz N`` seeded random mutations
   (keys deleted, values of the wrong type, NaN, huge and negative numbers, unicode, text cut
   short) of the shipped task specs and of a solution file, each read by its loader; a
@@ -152,6 +154,7 @@ def overshoot() -> dict[str, Any]:
     over_ms = np.array([(took - budget) * 1000.0 for _, budget, took in calls])
     within = [took - budget <= _tolerance(budget) for _, budget, took in calls]
     worst = sorted(calls, key=lambda c: (c[2] - c[1]) - _tolerance(c[1]), reverse=True)[:5]
+    misses = [c for c in calls if c[2] - c[1] > _tolerance(c[1])]
     return {
         "timeout_overshoot_ms_p95": float(np.percentile(over_ms, 95)),
         "timeout_overshoot_ms_max": float(over_ms.max()),
@@ -160,6 +163,10 @@ def overshoot() -> dict[str, Any]:
         "timeout_worst": [
             {"call": what, "budget_ms": b * 1000.0, "took_ms": t * 1000.0} for what, b, t in worst
         ],
+        "timeout_misses": [
+            {"call": what, "budget_ms": b * 1000.0, "took_ms": t * 1000.0} for what, b, t in misses
+        ],
+        "load_average": os.getloadavg()[0],
     }
 
 

@@ -1,32 +1,41 @@
 """Replay a solution file in pybullet physics: does the plan work when nothing is teleported?
 
-``tamp simulate FILE [--solution K] [--seed S] [--gui] [--json]`` (and :func:`replay_solution`)
-builds a fresh pybullet world from the file alone (docs/replay.md): the robot's URDF with a fixed
-base at the origin, every object of the initial scene as a rigid body (containers as open-top
-hollow bodies of the same outer size), liquid as spheres packed in every container that holds
-it, gravity and a 240 Hz step. It then runs the chosen solution segment by segment:
+``tamp simulate FILE [--solution K] [--seed S] [--gui] [--write] [--json]`` (and
+:func:`replay_solution`) builds a fresh pybullet world from the file alone (docs/replay.md): the
+robot's URDF with a fixed base at the origin, every object of the initial scene as a rigid body
+(containers as open-top hollow bodies of the same outer size), liquid as spheres packed in
+every container that holds it, gravity and a 240 Hz step. It then runs the chosen solution
+segment by segment, each trajectory with the controller the segment declares
+(:class:`~stages.controller.Controller`; :class:`_Drive`):
 
-- ``trajectory`` segments: every joint the trajectory names follows ``trajectory.sample(t)`` at
-  each step, by pybullet's POSITION_CONTROL (target position and velocity) capped at the joint's
-  URDF effort;
-- a ``close gripper`` segment drives the fingers by *force* instead: a velocity motor towards the
-  end effector's ``closed`` values capped at its ``max_grasp_force`` (per finger), kept on through
-  the later segments (the squeeze) until an ``open gripper`` segment. A grasp closed to a
-  position would command no squeeze: the planned close stops where the fingers touch;
+- ``position``: the joints the trajectory names follow ``trajectory.sample(t)`` by pybullet's
+  POSITION_CONTROL (target position and velocity) capped at the joint's URDF effort;
+- ``effort`` (the gripper's close): a velocity motor in the direction the segment moves each
+  joint, capped at the controller's force, kept on through the later segments (the squeeze)
+  until a segment drives those joints again. A grasp closed to a position would command no
+  squeeze: the planned close stops where the fingers touch the model;
+- ``compliant`` (lowering onto a support): a joint-space impedance by torque, as a stable PD
+  with inverse dynamics and the planned payload's weight as feedforward;
+- a segment without a controller (older files) as before: position, the close by force;
 - ``scene_change`` segments (attach, detach, ...) add no constraint: a held object is held by
   friction alone;
 - the last command is held for ``settle`` seconds so objects come to rest.
+
+:func:`simulate_solutions` replays every solution of a file and stores each verdict and the
+track of simulated poses (24 Hz) in it (``tamp plan --simulate``); :func:`physics_order` ranks
+them, those that pass first.
 
 While it runs, each movable object's pose is compared with the planned one (held: forward
 kinematics of the planned ``q`` at its attachment link times ``X_LO``; free: its ``X_WO`` in the
 segment's scene). The report (:class:`ReplayReport`) gives the drift per segment, the final
 position and tilt errors against the plan's final scene, where the liquid ended up, and a
 verdict. Nothing in the verdict depends on the wall clock; the same file and seed give the same
-report (bar ``wall_seconds`` and ``sim_speed``).
+report (bar ``wall_seconds``, ``sim_speed`` and ``cpu_seconds``).
 
 Frames and units: ``X_WO`` is the pose of object O in the world W (4x4, metres); quaternions are
-``wxyz`` in the project and ``xyzw`` in pybullet, converted only in :func:`_to_pb` and
-:func:`_from_pb`. Errors: an unreadable file or solution index raises ``InputError``.
+``wxyz`` in the project and ``xyzw`` in pybullet, converted only in :func:`_to_pb`,
+:func:`_from_pb` and the track recorder (``quat_xyzw_to_wxyz``). Errors: an unreadable file or
+solution index raises ``InputError``.
 """
 
 from __future__ import annotations
@@ -39,18 +48,25 @@ import re
 import sys
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from stages.record import Segment, SolutionFile, read_solution_file
-from tamp.core.kinematics import frame_pose
+from stages.controller import Controller
+from stages.physics_record import PhysicsRecord, PhysicsTrack
+from stages.record import Segment, SolutionFile, add_physics, read_solution_file
+from tamp.core.kinematics import frame_jacobian, frame_pose, frame_poses_batch
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder, Mesh, Sphere
-from tamp.core.transforms import make_pose, quat_wxyz_from_rotation, quat_wxyz_to_xyzw
+from tamp.core.transforms import (
+    make_pose,
+    quat_wxyz_from_rotation,
+    quat_wxyz_to_xyzw,
+    quat_xyzw_to_wxyz,
+)
 from tamp.errors import InputError
 
 __all__ = [
@@ -60,14 +76,16 @@ __all__ = [
     "ReplaySettings",
     "SegmentReport",
     "main",
+    "physics_order",
     "replay_solution",
+    "simulate_solutions",
 ]
 
 _log = logging.getLogger(__name__)
 
-#: Stage names whose trajectory closes or opens the gripper (tasks.pipeline's pick and place).
+#: The stage name whose trajectory closes the gripper (the built-in Pick's), for files whose
+#: segments declare no controller.
 CLOSE_STAGE = "close gripper"
-OPEN_STAGE = "open gripper"
 #: pybullet's createCollisionShapeArray keeps at most this many parts and drops the rest.
 _MAX_PARTS = 16
 
@@ -77,10 +95,22 @@ class ReplaySettings:
     """Physics and verdict settings (SI units: s, m, deg, N, kg/m^3)."""
 
     time_step: float = 1.0 / 240.0  # s
-    solver_iterations: int = 100
+    # solver iterations per step (docs/replay.md, "Speed": 100 cost 3x the time and judged
+    # the 40 solutions of the four demo tasks alike)
+    solver_iterations: int = 30
+    # the solver stops early once an iteration changes no velocity by more than this (m/s;
+    # about 20% faster, the same verdicts on 40 solutions); None: pybullet's own (1e-7)
+    solver_residual: float | None = 1e-3
+    # the robot links' inertia tensors from the URDF; pybullet_data's Panda gives every link
+    # 0.1 kg m^2 (a 0.1 kg finger like a 1 m ring), so its wrist saturates at 12 N m when the
+    # arm swings and lags up to 10 deg. False (default): pybullet computes them from the
+    # links' collision shapes and masses
+    urdf_inertia: bool = False
     settle: float = 0.5  # s the last command is held at the end
     finger_friction: float = 1.0  # lateral friction of the finger links (multiplies the object's)
-    close_speed: float = 0.05  # m/s of the squeezing finger motors until they touch
+    # least speed (m/s or rad/s) of an effort-driven joint until it meets resistance; it moves
+    # at its planned peak speed when that is faster
+    close_speed: float = 0.05
     wall: float = 0.005  # m, wall and bottom thickness of hollow containers
     # boxes that make a cylindrical container's wall; with the bottom at most 16 parts, the
     # most pybullet's createCollisionShapeArray keeps (it silently drops the rest: a hole)
@@ -97,13 +127,20 @@ class ReplaySettings:
     # linearDamping of the spheres (speed x (1 - d) per s); None: pybullet's own default
     particle_damping: float | None = None
     particle_rolling_friction: float = 0.0  # rolling and spinning friction of the spheres
-    sample_every: int = 2  # steps between drift samples
+    # the spheres as plain rigid bodies (pybullet's maximal coordinates) rather than one-body
+    # multibodies: their contacts then take Bullet's rigid-body solver path
+    particle_rigid_bodies: bool = True
+    object_rigid_bodies: bool = True  # the same for the scene's objects and the floor
+    sample_every: int = 4  # steps between drift samples (60 Hz at 240 Hz)
+    track_rate: float = 24.0  # Hz of the recorded track (poses over time); 0: none
 
 
 @dataclass(frozen=True)
 class SegmentReport:
-    """One segment: its stage, its simulated start time (s) and duration (s), and per movable
-    object the largest distance (m) between simulated and planned positions during it."""
+    """One segment: its stage, its simulated start time (s) and duration (s), the controller
+    that drove it (``position``, ``effort``, ``compliant``; None for a segment without
+    motion), and per movable object the largest distance (m) between simulated and planned
+    positions during it."""
 
     index: int
     stage_name: str
@@ -111,6 +148,7 @@ class SegmentReport:
     start_time: float
     duration: float
     max_drift: Mapping[str, float]
+    controller: str | None = None
 
 
 @dataclass(frozen=True)
@@ -139,6 +177,9 @@ class LiquidReport:
     fractions: Mapping[str, float]
     target: str | None
     in_target: float | None
+    # the first segment after which a sphere was outside every container, and its stage
+    first_spill_segment: int | None = None
+    first_spill_stage: str | None = None
 
 
 @dataclass(frozen=True)
@@ -147,7 +188,7 @@ class ReplayReport:
     says which did not, naming the object, the numbers and the segment."""
 
     source: str
-    solution: int
+    solution: int  # index among the file's successful solutions (0: the cheapest)
     seed: int
     success: bool
     reasons: tuple[str, ...]
@@ -158,9 +199,31 @@ class ReplayReport:
     sim_seconds: float
     wall_seconds: float
     sim_speed: float  # simulated s per wall s
+    solution_id: int = 0  # the solution record's id in the file
+    # CPU s the replay's thread spent stepping (a figure less noisy than the wall clock on a
+    # shared machine; like wall_seconds, it is not part of the verdict)
+    cpu_seconds: float = 0.0
+    #: poses over time (``ReplaySettings.track_rate``); not in :meth:`to_dict`
+    track: PhysicsTrack | None = field(default=None, repr=False, compare=False)
 
     def __bool__(self) -> bool:
         return self.success
+
+    @property
+    def first_drift_segment(self) -> int | None:
+        """The first segment in which any movable object drifted beyond the limit."""
+        firsts = [o.first_drift_segment for o in self.objects if o.first_drift_segment is not None]
+        return min(firsts) if firsts else None
+
+    def physics_record(self) -> PhysicsRecord:
+        """The ``physics`` entry of the solution record (stages.physics_record)."""
+        return PhysicsRecord(
+            verdict="success" if self.success else "failure",
+            reasons=self.reasons,
+            first_drift_segment=self.first_drift_segment,
+            sim_speed=self.sim_speed,
+            track=self.track if self.track is not None else PhysicsTrack(np.zeros(0)),
+        )
 
     def object(self, name: str) -> ObjectReport:
         for o in self.objects:
@@ -169,8 +232,9 @@ class ReplayReport:
         raise KeyError(name)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data (JSON-ready)."""
-        data = asdict(self)
+        """Plain data (JSON-ready), without the track."""
+        data = asdict(replace(self, track=None))  # the track is large and not plain data
+        del data["track"]
         for seg in data["segments"]:
             seg["max_drift"] = dict(seg["max_drift"])
         for liquid in data["liquid"]:
@@ -242,8 +306,8 @@ def _hollow_parts(shape: Cylinder | Box, wall: float, segments: int) -> list[dic
             parts.append(
                 {
                     "type": "box",
-                    "half": [wall / 2.0, width / 2.0, L / 2.0],
-                    "xyz": [r * math.cos(a), r * math.sin(a), 0.0],
+                    "half": [wall / 2.0, width / 2.0, (L - wall) / 2.0],
+                    "xyz": [r * math.cos(a), r * math.sin(a), wall / 2.0],
                     "yaw": a,
                 }
             )
@@ -252,12 +316,21 @@ def _hollow_parts(shape: Cylinder | Box, wall: float, segments: int) -> list[dic
     parts.append(
         {"type": "box", "half": [a / 2, b / 2, wall / 2], "xyz": [0, 0, -c / 2 + wall / 2]}
     )
+    h = (c - wall) / 2  # the walls stand on the bottom
     for sign in (-1.0, 1.0):
         parts.append(
-            {"type": "box", "half": [wall / 2, b / 2, c / 2], "xyz": [sign * (a - wall) / 2, 0, 0]}
+            {
+                "type": "box",
+                "half": [wall / 2, b / 2, h],
+                "xyz": [sign * (a - wall) / 2, 0, wall / 2],
+            }
         )
         parts.append(
-            {"type": "box", "half": [a / 2, wall / 2, c / 2], "xyz": [0, sign * (b - wall) / 2, 0]}
+            {
+                "type": "box",
+                "half": [a / 2, wall / 2, h],
+                "xyz": [0, sign * (b - wall) / 2, wall / 2],
+            }
         )
     return parts
 
@@ -346,9 +419,15 @@ class _World:
             numSolverIterations=settings.solver_iterations,
             physicsClientId=cid,
         )
+        if settings.solver_residual is not None:
+            pb.setPhysicsEngineParameter(
+                solverResidualThreshold=settings.solver_residual, physicsClientId=cid
+            )
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
         floor = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
-        self.floor = pb.createMultiBody(0.0, floor, physicsClientId=cid)
+        self.floor = pb.createMultiBody(
+            0.0, floor, useMaximalCoordinates=settings.object_rigid_bodies, physicsClientId=cid
+        )
 
         # The robot, fixed at the origin, in its initial configuration.
         self.robot = pb.loadURDF(
@@ -356,7 +435,7 @@ class _World:
             [0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 1.0],
             useFixedBase=True,
-            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            flags=pb.URDF_USE_INERTIA_FROM_FILE if settings.urdf_inertia else 0,
             physicsClientId=cid,
         )
         self.joint: dict[str, int] = {}
@@ -370,6 +449,7 @@ class _World:
         for name, value in zip(file.robot.joint_names, file.initial_q, strict=True):
             pb.resetJointState(self.robot, self.joint[name], float(value), physicsClientId=cid)
         self.ee = robot.end_effector()
+        self.model = robot  # the planning model, for the compliant controller's payload
         # pybullet ignores <mimic>: couple each finger to the first with a gear constraint, as
         # the hand's mechanism does. Without it two equal squeezing motors leave the pair free
         # to slide sideways together, and the held object walks to one finger's limit.
@@ -401,6 +481,7 @@ class _World:
         # The liquid.
         self.liquid: dict[str, list[int]] = {}
         self.liquid_radius: dict[str, float] = {}
+        self.liquid_mass: dict[str, float] = {}  # kg, all the spheres of a container
         for obj in scene:
             if not _holds_liquid(obj):
                 continue
@@ -421,7 +502,12 @@ class _World:
             for p_O in _pack(obj, n, radius, settings.wall, rng):
                 p_W = obj.X_WO[:3, :3] @ p_O + obj.X_WO[:3, 3]
                 body = pb.createMultiBody(
-                    mass, sphere, visual, basePosition=p_W.tolist(), physicsClientId=cid
+                    mass,
+                    sphere,
+                    visual,
+                    basePosition=p_W.tolist(),
+                    useMaximalCoordinates=settings.particle_rigid_bodies,
+                    physicsClientId=cid,
                 )
                 pb.changeDynamics(
                     body,
@@ -440,6 +526,7 @@ class _World:
                 ids.append(body)
             self.liquid[obj.name] = ids
             self.liquid_radius[obj.name] = radius
+            self.liquid_mass[obj.name] = mass * len(ids)
 
     def _create(self, obj: WorldObject, gui: bool) -> int:
         pb, cid, s = self.pb, self.client, self.settings
@@ -506,12 +593,19 @@ class _World:
             baseVisualShapeIndex=visual,
             basePosition=position,
             baseOrientation=quat_xyzw,
+            useMaximalCoordinates=s.object_rigid_bodies,
             physicsClientId=cid,
         )
         pb.changeDynamics(body, -1, lateralFriction=obj.friction, physicsClientId=cid)
         if mass > 0.0:
+            # with the mass given again: a rigid body (maximal coordinates) otherwise takes the
+            # new inertia with mass 0 and its pose turns to NaN on the first step
             pb.changeDynamics(
-                body, -1, localInertiaDiagonal=_solid_inertia(obj), physicsClientId=cid
+                body,
+                -1,
+                mass=mass,
+                localInertiaDiagonal=_solid_inertia(obj),
+                physicsClientId=cid,
             )
         return body
 
@@ -521,6 +615,11 @@ class _World:
         return _from_pb(
             pb, *pb.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
         )
+
+    def position(self, name: str) -> np.ndarray:
+        """``p_WO`` of an object now (m): the hot path of the drift measure."""
+        p = self.pb.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
+        return np.asarray(p[0])
 
     def particle_positions(self, container: str) -> np.ndarray:
         pb, cid = self.pb, self.client
@@ -538,73 +637,236 @@ class _World:
 # --- the controllers ---------------------------------------------------------------------
 
 
-class _Controller:
-    """The commands sent every step: position targets for the joints that follow the plan, and
-    the squeeze (a force-capped velocity motor) for the fingers while they hold."""
+def default_controller(segment: Segment, world_ee: Any) -> Controller:
+    """The controller of a segment that declares none (files written before controllers
+    existed): a ``close gripper`` trajectory that moves the fingers towards ``closed`` is
+    driven by force at the end effector's ``max_grasp_force``; everything else by position."""
+    traj = segment.trajectory
+    if segment.stage_name == CLOSE_STAGE and traj is not None:
+        cols = [traj.joint_names.index(n) for n in world_ee.gripper_joints if n in traj.joint_names]
+        if cols:
+            closing = np.sign(np.asarray(world_ee.closed) - np.asarray(world_ee.open))
+            towards = (traj.positions[-1, cols] - traj.positions[0, cols]) * closing[: len(cols)]
+            if bool((towards > 1e-4).all()):
+                return Controller.effort(float(world_ee.max_grasp_force))
+    return Controller.position()
+
+
+def _peak_speeds(traj: Any) -> np.ndarray:
+    """The largest planned speed of each joint of ``traj`` (rad/s or m/s): from its
+    velocities, else from its positions' finite differences."""
+    if traj.velocities is not None and len(traj.velocities):
+        return np.abs(np.asarray(traj.velocities)).max(axis=0)
+    t, Q = np.asarray(traj.times), np.asarray(traj.positions)
+    if len(t) < 2:
+        return np.zeros(Q.shape[1])
+    return (np.abs(np.diff(Q, axis=0)) / np.maximum(np.diff(t), 1e-9)[:, None]).max(axis=0)
+
+
+class _Drive:
+    """The motor commands of every joint of the file's robot, each joint in one mode:
+
+    - ``position``: POSITION_CONTROL to the planned position and velocity, capped at the
+      joint's URDF effort (set every step: the targets move);
+    - ``effort``: a VELOCITY_CONTROL motor in the direction its segment moved it, at the
+      plan's peak speed of that joint (at least ``close_speed``), capped at the controller's
+      force; a joint its segment did not move holds its
+      position with that cap. Set when the segment starts and left on (pybullet keeps motor
+      commands) until a later segment drives the joint;
+    - ``compliant``: TORQUE_CONTROL (the joint's motor switched off), a joint-space impedance
+      with stiffness K and damping D around the plan computed as a stable PD
+      (:meth:`_torques`), with pybullet's inverse dynamics of the robot and the weight of the
+      load the plan says it holds as feedforward; clipped to the URDF effort and set every
+      step (pybullet resets torques after each step).
+
+    A segment's controller sets the mode of the joints its trajectory names; the others keep
+    theirs.
+    """
 
     def __init__(self, world: _World, file: SolutionFile) -> None:
         self.world = world
-        pb = world.pb
-        self.fingers = [world.joint[n] for n in world.ee.gripper_joints]
-        self.finger_names = tuple(world.ee.gripper_joints)
-        self.open = np.asarray(world.ee.open, dtype=float)
-        self.closed = np.asarray(world.ee.closed, dtype=float)
-        self.squeezing = False
-        # Position targets (rad or m) and velocities of every driven joint, from the start.
+        pb, cid = world.pb, world.client
         self.names = list(file.robot.joint_names)
+        self.index = {n: i for i, n in enumerate(self.names)}
         self.ids = [world.joint[n] for n in self.names]
-        self.forces = [world.effort[n] for n in self.names]
+        self.limit = np.asarray([world.effort[n] for n in self.names], dtype=float)
         self.target = np.asarray(file.initial_q, dtype=float).copy()
         self.velocity = np.zeros_like(self.target)
-        self.index = {n: i for i, n in enumerate(self.names)}
-        # Switch off the default velocity motors' friction on the fingers: every step sets its
-        # own command (pybullet resets nothing between steps, but commands must be complete).
-        self._pb = pb
+        self.accel = np.zeros_like(self.target)
+        self.mode = ["position"] * len(self.names)
+        self.force = self.limit.copy()  # the cap of effort joints (N or N·m)
+        self.direction = np.zeros_like(self.target)  # effort: the motor's velocity target
+        self.K = np.zeros_like(self.target)
+        self.D = np.zeros_like(self.target)
+        # pybullet's inverse dynamics takes every non-fixed joint in index order
+        self.dofs = [
+            j
+            for j in range(pb.getNumJoints(world.robot, physicsClientId=cid))
+            if pb.getJointInfo(world.robot, j, physicsClientId=cid)[2] != pb.JOINT_FIXED
+        ]
+        self.dof_of = {j: k for k, j in enumerate(self.dofs)}
+        self.payload: list[tuple[str, np.ndarray, float]] = []
+        self._groups()
 
-    def follow(self, joint_names: Sequence[str], q: np.ndarray, v: np.ndarray) -> None:
-        for k, name in enumerate(joint_names):
-            i = self.index[name]
-            self.target[i] = q[k]
-            self.velocity[i] = v[k]
+    def _groups(self) -> None:
+        """Index lists per mode, rebuilt when a segment changes modes."""
+        self.position = [i for i, m in enumerate(self.mode) if m == "position"]
+        self.compliant = [i for i, m in enumerate(self.mode) if m == "compliant"]
 
-    def apply(self) -> None:
-        pb, w = self._pb, self.world
-        if self.squeezing:
-            arm = [i for i, n in enumerate(self.names) if n not in self.finger_names]
-        else:
-            arm = list(range(len(self.names)))
-        pb.setJointMotorControlArray(
-            w.robot,
-            [self.ids[i] for i in arm],
-            pb.POSITION_CONTROL,
-            targetPositions=[float(self.target[i]) for i in arm],
-            targetVelocities=[float(self.velocity[i]) for i in arm],
-            forces=[self.forces[i] for i in arm],
-            physicsClientId=w.client,
-        )
-        if self.squeezing:
-            direction = np.sign(self.closed - self.open)
-            pb.setJointMotorControlArray(
+    def start_segment(self, segment: Segment, controller: Controller, scene: Scene) -> None:
+        """Switch the joints of the segment's trajectory to its controller; ``scene`` (the
+        segment's planned scene) says what the robot holds, for the compliant controller's
+        gravity model."""
+        traj = segment.trajectory
+        assert traj is not None
+        pb, w = self.world.pb, self.world
+        joints = [self.index[n] for n in traj.joint_names]
+        for i in joints:
+            self.mode[i] = controller.type
+        if controller.type == "effort":
+            assert controller.force is not None
+            motion = traj.positions[-1] - traj.positions[0]
+            moving = [i for i, m in zip(joints, motion, strict=True) if abs(m) > 1e-6]
+            still = [i for i, m in zip(joints, motion, strict=True) if abs(m) <= 1e-6]
+            # each joint closes at the plan's own peak speed (at least close_speed) until it
+            # meets resistance, then pushes with the force
+            speed = np.maximum(_peak_speeds(traj), w.settings.close_speed)
+            for k, (i, m) in enumerate(zip(joints, motion, strict=True)):
+                self.direction[i] = float(np.sign(m) * speed[k]) if abs(m) > 1e-6 else 0.0
+                self.force[i] = min(float(controller.force), self.limit[i])
+            if moving:
+                pb.setJointMotorControlArray(
+                    w.robot,
+                    [self.ids[i] for i in moving],
+                    pb.VELOCITY_CONTROL,
+                    targetVelocities=[float(self.direction[i]) for i in moving],
+                    forces=[float(self.force[i]) for i in moving],
+                    physicsClientId=w.client,
+                )
+            if still:
+                pb.setJointMotorControlArray(
+                    w.robot,
+                    [self.ids[i] for i in still],
+                    pb.POSITION_CONTROL,
+                    targetPositions=[float(traj.positions[-1][joints.index(i)]) for i in still],
+                    forces=[float(self.force[i]) for i in still],
+                    physicsClientId=w.client,
+                )
+        elif controller.type == "compliant":
+            K, D = controller.gains(len(joints))
+            for i, kk, dd in zip(joints, K, D, strict=True):
+                self.K[i], self.D[i] = kk, dd
+            # the load the plan says the robot holds, as a robot's controller is told its
+            # payload: (link, the object's origin in the link frame, mass with its liquid)
+            self.payload = [
+                (a.link, a.X_LO[:3, 3].copy(), a.source.mass + w.liquid_mass.get(name, 0.0))
+                for name, a in scene.attached.items()
+            ]
+            pb.setJointMotorControlArray(  # a joint motor would fight the torques
                 w.robot,
-                self.fingers,
+                [self.ids[i] for i in joints],
                 pb.VELOCITY_CONTROL,
-                targetVelocities=[float(d * w.settings.close_speed) for d in direction],
-                forces=[float(w.ee.max_grasp_force)] * len(self.fingers),
+                targetVelocities=[0.0] * len(joints),
+                forces=[0.0] * len(joints),
                 physicsClientId=w.client,
             )
+        self._groups()
 
+    def follow(self, cols: Sequence[int], q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """New planned targets (q rad or m, v, a) for the joints at indices ``cols``."""
+        self.target[cols] = q
+        self.velocity[cols] = v
+        self.accel[cols] = a
 
-def _closes(segment: Segment, controller: _Controller) -> bool:
-    """Whether a close-gripper segment's targets move the fingers towards ``closed``."""
-    traj = segment.trajectory
-    if traj is None:
-        return False
-    cols = [traj.joint_names.index(n) for n in controller.finger_names if n in traj.joint_names]
-    if not cols:
-        return False
-    start, end = traj.positions[0, cols], traj.positions[-1, cols]
-    towards = (end - start) * np.sign(controller.closed - controller.open)[: len(cols)]
-    return bool((towards > 1e-4).all())
+    def settle(self) -> None:
+        """Hold the last targets: zero planned velocity and acceleration."""
+        self.velocity[:] = 0.0
+        self.accel[:] = 0.0
+
+    def apply(self) -> None:
+        """Send this step's commands (position targets; compliant torques)."""
+        pb, w = self.world.pb, self.world
+        pos = self.position
+        if pos:
+            pb.setJointMotorControlArray(
+                w.robot,
+                [self.ids[i] for i in pos],
+                pb.POSITION_CONTROL,
+                targetPositions=self.target[pos].tolist(),
+                targetVelocities=self.velocity[pos].tolist(),
+                forces=self.limit[pos].tolist(),
+                physicsClientId=w.client,
+            )
+        if self.compliant:
+            self._torques()
+
+    def _torques(self) -> None:
+        """The compliant joints' torques, as a stable PD (Tan, Liu and Turk, "Stable
+        proportional-derivative controllers", IEEE CG&A 2011): the spring acts on the
+        position predicted one step ahead and the damping on the velocity after this step's
+        acceleration, so gains that an explicit PD would blow up at 240 Hz (the Panda's wrist
+        has 0.01 kg m^2) stay stable. With ``q_d, qd_d`` the plan at the end of this step
+        (:meth:`follow`), ``qdd_d`` its acceleration, ``M`` the mass matrix of the compliant
+        joints and ``g_load`` the planned payload's weight (:meth:`_payload_torques`)::
+
+            P = K (q_d - q - dt qd),  V = D (qd_d - qd)
+            (M + D dt) e = P + V                      (e: the acceleration beyond the plan's)
+            tau = ID(q, qd, qdd_d) + g_load + P + V - D dt e
+
+        so that ``M e = P + D (qd_d - (qd + dt e))``: the damping acts on the velocity the
+        step ends with. The other joints are taken to follow their own motors (planned
+        acceleration 0 in ``ID``).
+        """
+        pb, w = self.world.pb, self.world
+        dt = w.settings.time_step
+        states = pb.getJointStates(w.robot, self.dofs, physicsClientId=w.client)
+        q = [s[0] for s in states]
+        qd = [s[1] for s in states]
+        cols = self.compliant
+        dof = [self.dof_of[self.ids[i]] for i in cols]
+        qdd = [0.0] * len(self.dofs)
+        for i, d in zip(cols, dof, strict=True):
+            qdd[d] = float(self.accel[i])
+        tau_id = (
+            np.asarray(pb.calculateInverseDynamics(w.robot, q, qd, qdd, physicsClientId=w.client))[
+                dof
+            ]
+            + self._payload_torques(q)[cols]
+        )
+        M = np.asarray(pb.calculateMassMatrix(w.robot, q, physicsClientId=w.client))[
+            np.ix_(dof, dof)
+        ]
+        q_c, qd_c = np.asarray(q)[dof], np.asarray(qd)[dof]
+        K, D = self.K[cols], self.D[cols]
+        P = K * (self.target[cols] - q_c - dt * qd_c)
+        V = D * (self.velocity[cols] - qd_c)
+        e = np.linalg.solve(M + np.diag(D * dt), P + V)
+        tau = tau_id + P + V - D * dt * e
+        limit = self.limit[cols]
+        pb.setJointMotorControlArray(
+            w.robot,
+            [self.ids[i] for i in cols],
+            pb.TORQUE_CONTROL,
+            forces=np.clip(tau, -limit, limit).tolist(),
+            physicsClientId=w.client,
+        )
+
+    def _payload_torques(self, q_dofs: Sequence[float]) -> np.ndarray:
+        """Joint torques (file order) that hold the planned payload against gravity:
+        ``J_p(q)^T (0, 0, m g)`` at each held object's origin."""
+        tau = np.zeros(len(self.names))
+        if not self.payload:
+            return tau
+        robot = self.world.model
+        q = np.asarray([q_dofs[self.dof_of[j]] for j in self.ids])
+        for link, p_LO, mass in self.payload:
+            X_WL = frame_pose(robot, q, link)
+            J = frame_jacobian(robot, q, link)  # at L's origin, world axes
+            x, y, z = X_WL[:3, :3] @ p_LO  # r: from L's origin to the object's, world axes
+            r_x = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+            J_p = J[:3] - r_x @ J[3:]  # v_p = v + omega x r = v - r x omega
+            tau += J_p.T @ np.array([0.0, 0.0, mass * 9.81])
+        return tau
 
 
 # --- the replay --------------------------------------------------------------------------
@@ -624,6 +886,22 @@ def _planned_poses(
     return poses
 
 
+def _planned_positions(
+    robot: RobotModel, scene: Scene, Q: np.ndarray, names: Sequence[str]
+) -> dict[str, np.ndarray]:
+    """The planned ``p_WO`` (S, 3) of each named object in ``scene`` at each row of ``Q``
+    (S, nq): held ones by forward kinematics of their link (one compiled batch), free ones
+    where the scene has them."""
+    out = {}
+    for name in names:
+        if name in scene.attached:
+            a = scene.attachment(name)
+            out[name] = (frame_poses_batch(robot, Q, a.link) @ a.X_LO)[:, :3, 3]
+        elif name in scene.objects:
+            out[name] = np.tile(scene.object(name).X_WO[:3, 3], (len(Q), 1))
+    return out
+
+
 def _pour_target(file: SolutionFile, segments: Sequence[Segment]) -> str | None:
     """The container poured into: the pipeline plan's pour action, or a pour segment's comment
     ("tilted 100 deg over glass")."""
@@ -639,6 +917,61 @@ def _pour_target(file: SolutionFile, segments: Sequence[Segment]) -> str | None:
     return None
 
 
+class _Recorder:
+    """Samples the movable objects' poses and the liquid's sphere centres at ``rate`` Hz on
+    the plan's clock (``t`` s from the solution's start); ``rate`` 0 records nothing."""
+
+    def __init__(self, world: _World, names: Sequence[str], rate: float) -> None:
+        self.world, self.names = world, list(names)
+        self.period = 1.0 / rate if rate > 0 else math.inf
+        self.next = 0.0
+        self.t: list[float] = []
+        self.objects: dict[str, list[list[float]]] = {n: [] for n in self.names}
+        self.liquid: dict[str, list[np.ndarray]] = {c: [] for c in world.liquid}
+
+    def sample(self, t: float, *, force: bool = False) -> None:
+        """Record now if the next sample time has come (``force``: a last sample, unless
+        ``t`` was just recorded)."""
+        if math.isinf(self.period):
+            return
+        if force:
+            if self.t and self.t[-1] >= t - 1e-9:
+                return
+        elif t < self.next - 1e-9:
+            return
+        pb, cid = self.world.pb, self.world.client
+        self.t.append(float(t))
+        while self.next <= t + 1e-9:
+            self.next += self.period
+        for name in self.names:
+            position, quat_xyzw = pb.getBasePositionAndOrientation(
+                self.world.bodies[name], physicsClientId=cid
+            )
+            self.objects[name].append([*position, *quat_xyzw_to_wxyz(quat_xyzw).tolist()])
+        for container in self.liquid:
+            self.liquid[container].append(self.world.particle_positions(container))
+
+    def result(self) -> PhysicsTrack | None:
+        if math.isinf(self.period):
+            return None
+        T = len(self.t)
+        return PhysicsTrack(
+            t=np.asarray(self.t),
+            objects={n: np.asarray(rows).reshape(T, 7) for n, rows in self.objects.items()},
+            liquid={c: np.asarray(rows).reshape(T, -1, 3) for c, rows in self.liquid.items()},
+        )
+
+
+def _in_containers(world: _World, P_W: np.ndarray) -> np.ndarray:
+    """Which points (N, 3) lie inside some container at its simulated pose."""
+    inside = np.zeros(len(P_W), dtype=bool)
+    for name, obj in world.objects.items():
+        if _is_container(obj):
+            X = world.pose(name) if obj.movable else obj.X_WO
+            inside |= _inside(obj, X, P_W)
+    return inside
+
+
 def _inside(obj: WorldObject, X_WO: np.ndarray, P_W: np.ndarray) -> np.ndarray:
     """Which points (N, 3) lie within the object's outer shape at ``X_WO``."""
     P_O = (P_W - X_WO[:3, 3]) @ X_WO[:3, :3]
@@ -648,7 +981,7 @@ def _inside(obj: WorldObject, X_WO: np.ndarray, P_W: np.ndarray) -> np.ndarray:
             np.abs(P_O[:, 2]) <= shape.length / 2.0
         )
     if isinstance(shape, Box):
-        return (np.abs(P_O) <= np.asarray(shape.size) / 2.0).all(axis=1)
+        return np.asarray((np.abs(P_O) <= np.asarray(shape.size) / 2.0).all(axis=1))
     return np.zeros(len(P_W), dtype=bool)
 
 
@@ -690,20 +1023,49 @@ def replay_solution(
     robot = file.robot.load()
     rng = np.random.default_rng(seed)
     world = _World(file, robot, settings, rng, gui)
-    wall_start = time.perf_counter()
+    wall_start, cpu_start = time.perf_counter(), time.thread_time()
     try:
         report = _run(file, record.segments, robot, world, settings)
     finally:
         world.close()
     wall = time.perf_counter() - wall_start
+    cpu = time.thread_time() - cpu_start
     return ReplayReport(
         source=str(path),
         solution=solution,
+        solution_id=record.id,
         seed=seed,
         wall_seconds=wall,
+        cpu_seconds=cpu,
         sim_speed=report["sim_seconds"] / wall if wall > 0 else math.inf,
         **report,
     )
+
+
+def simulate_solutions(
+    path: str | Path,
+    *,
+    seed: int = 0,
+    settings: ReplaySettings | None = None,
+    write: bool = True,
+) -> list[ReplayReport]:
+    """Replay every successful solution of the file at ``path`` (cheapest first) and, with
+    ``write``, store each one's :class:`~stages.physics_record.PhysicsRecord` under its
+    solution record's ``physics`` key (``stages.record.add_physics``). Returns the reports in
+    the file's order; :func:`physics_order` ranks them."""
+    count = len(read_solution_file(path).successes)
+    reports = [
+        replay_solution(path, solution=k, seed=seed, settings=settings) for k in range(count)
+    ]
+    if write and reports:
+        add_physics(path, {r.solution_id: r.physics_record() for r in reports})
+    return reports
+
+
+def physics_order(reports: Sequence[ReplayReport], costs: Sequence[float]) -> list[int]:
+    """Indices of ``reports`` ranked by physics: those that succeed first, then by cost
+    (``costs[k]`` of report k), then by index."""
+    return sorted(range(len(reports)), key=lambda k: (not reports[k].success, costs[k], k))
 
 
 def _run(
@@ -714,50 +1076,74 @@ def _run(
     settings: ReplaySettings,
 ) -> dict[str, Any]:
     pb, cid, dt = world.pb, world.client, settings.time_step
-    control = _Controller(world, file)
+    drive = _Drive(world, file)
     movable = [o.name for o in file.initial_scene if o.movable]
     steps = 0
     sim_time = 0.0
     segment_reports: list[SegmentReport] = []
     last_q = np.asarray(file.initial_q, dtype=float)
     last_scene = file.initial_scene
+    track = _Recorder(world, movable, settings.track_rate)
+    # The track runs on the plan's clock (where the viewer plays the plan): each segment
+    # starts at its planned start time, however many whole steps the replay took before it.
+    plan_start = np.concatenate([[0.0], np.cumsum([s.duration for s in segments])])
+    spill: dict[str, int | None] = {source: None for source in world.liquid}
 
-    def measure(scene: Scene, q: np.ndarray, drift: dict[str, float]) -> None:
-        planned = _planned_poses(robot, scene, q, movable)
-        for name, X_plan in planned.items():
-            d = float(np.linalg.norm(world.pose(name)[:3, 3] - X_plan[:3, 3]))
+    def measure(planned: Mapping[str, np.ndarray], j: int, drift: dict[str, float]) -> None:
+        for name, P in planned.items():
+            d = float(np.linalg.norm(world.position(name) - P[j]))
             drift[name] = max(drift.get(name, 0.0), d)
 
+    def check_spill(k: int) -> None:
+        for source, first in spill.items():
+            if first is None and not _in_containers(world, world.particle_positions(source)).all():
+                spill[source] = k
+
+    track.sample(0.0)
     for k, seg in enumerate(segments):
+        if seg.start is None or seg.end is None:
+            raise InputError(
+                f"{file.source}: segment {k} ({seg.stage_name!r}) of the solution has no start "
+                "or end state to replay"
+            )
         scene = file.scene_of(seg.start)
         q_start = file.state(seg.start).q.copy()
         drift: dict[str, float] = {}
         traj = seg.trajectory
         start_time = sim_time
+        kind = None
         if seg.kind == "trajectory" and traj is not None and traj.duration > 0.0:
-            if seg.stage_name == CLOSE_STAGE and _closes(seg, control):
-                control.squeezing = True
-            elif seg.stage_name == OPEN_STAGE:
-                control.squeezing = False
+            controller = seg.controller or default_controller(seg, world.ee)
+            kind = controller.type
+            drive.start_segment(seg, controller, scene)
             n = max(1, math.ceil(traj.duration / dt - 1e-9))
             times = np.minimum(np.arange(1, n + 1) * dt, traj.duration)
-            Q, V, _ = traj.sample(times)
+            Q, V, A = traj.sample(times)
             cols = [robot.joint_index(name) for name in traj.joint_names]
-            q_plan = q_start.copy()
+            # the planned positions at the steps where the drift is measured, in one batch
+            at = [i for i in range(n) if i % settings.sample_every == 0 or i == n - 1]
+            Q_plan = np.tile(q_start, (len(at), 1))
+            Q_plan[:, cols] = Q[at]
+            planned = _planned_positions(robot, scene, Q_plan, movable)
+            j = 0
             for i in range(n):
-                control.follow(traj.joint_names, Q[i], V[i])
-                control.apply()
+                drive.follow(cols, Q[i], V[i], A[i])
+                drive.apply()
                 pb.stepSimulation(physicsClientId=cid)
                 steps += 1
                 sim_time += dt
-                if i % settings.sample_every == 0 or i == n - 1:
-                    q_plan[cols] = Q[i]
-                    measure(scene, q_plan, drift)
-            control.velocity[:] = 0.0
-            last_q = q_plan
+                track.sample(plan_start[k] + times[i])
+                if j < len(at) and i == at[j]:
+                    measure(planned, j, drift)
+                    j += 1
+            drive.settle()
+            last_q = Q_plan[-1]
         else:
             last_q = file.state(seg.end).q.copy()
-            measure(file.scene_of(seg.end), last_q, drift)
+            measure(
+                _planned_positions(robot, file.scene_of(seg.end), last_q[None], movable), 0, drift
+            )
+        check_spill(k)
         last_scene = file.scene_of(seg.end)
         segment_reports.append(
             SegmentReport(
@@ -767,6 +1153,7 @@ def _run(
                 start_time=round(start_time, 6),
                 duration=round(sim_time - start_time, 6),
                 max_drift={n: round(d, 6) for n, d in drift.items()},
+                controller=kind,
             )
         )
 
@@ -774,13 +1161,17 @@ def _run(
     settle_drift: dict[str, float] = {}
     start_time = sim_time
     n_settle = math.ceil(settings.settle / dt)
+    settled = _planned_positions(robot, last_scene, last_q[None], movable)
     for i in range(n_settle):
-        control.apply()
+        drive.apply()
         pb.stepSimulation(physicsClientId=cid)
         steps += 1
         sim_time += dt
+        track.sample(plan_start[-1] + (i + 1) * dt)
         if i % settings.sample_every == 0 or i == n_settle - 1:
-            measure(last_scene, last_q, settle_drift)
+            measure(settled, 0, settle_drift)
+    track.sample(plan_start[-1] + n_settle * dt, force=True)
+    check_spill(len(segments))
     segment_reports.append(
         SegmentReport(
             index=len(segments),
@@ -852,6 +1243,12 @@ def _run(
         counts["elsewhere"] = int(left.sum())
         fractions = {name: round(c / len(ids), 6) for name, c in counts.items()}
         in_target = fractions.get(target) if target is not None else None
+        first_spill = spill[source]
+        spill_stage = (
+            None
+            if first_spill is None
+            else ("settle" if first_spill == len(segments) else segments[first_spill].stage_name)
+        )
         liquids.append(
             LiquidReport(
                 source=source,
@@ -860,15 +1257,24 @@ def _run(
                 fractions=fractions,
                 target=target,
                 in_target=in_target,
+                first_spill_segment=first_spill,
+                first_spill_stage=spill_stage,
             )
         )
         if in_target is not None and in_target < settings.liquid_required:
+            where = (
+                f"; first outside every container after segment {first_spill} ({spill_stage!r})"
+                if first_spill is not None
+                else ""
+            )
             reasons.append(
                 f"liquid of {source}: {in_target:.0%} in {target} (needs "
                 f"{settings.liquid_required:.0%}); "
                 + ", ".join(f"{k} {v:.0%}" for k, v in fractions.items() if v > 0)
+                + where
             )
     return {
+        "track": track.result(),
         "success": not reasons,
         "reasons": tuple(reasons),
         "segments": tuple(segment_reports),
@@ -888,8 +1294,8 @@ def _print_report(report: ReplayReport, limit: float) -> None:
         if drifted:
             text = ", ".join(f"{n} {d * 100:.1f} cm" for n, d in drifted.items())
             print(
-                f"segment {seg.index:>2} {seg.stage_name!r:<26} t={seg.start_time:6.2f} s  "
-                f"drift: {text}"
+                f"segment {seg.index:>2} {seg.stage_name!r:<26} ({seg.controller or '-'}) "
+                f"t={seg.start_time:6.2f} s  drift: {text}"
             )
     print(f"{'object':<12} {'error (cm)':>10} {'tilt (deg)':>10}  upright  first drift > 1 cm")
     for o in report.objects:
@@ -912,7 +1318,9 @@ def _print_report(report: ReplayReport, limit: float) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``tamp simulate FILE [--solution K] [--seed S] [--gui] [--json]``; exit 0 on success."""
+    """``tamp simulate FILE [--solution K] [--seed S] [--gui] [--write] [--json]``; exit 0 on
+    success. ``--write`` stores the result (verdict, reasons, the track of simulated poses)
+    under the solution record's ``physics`` key in FILE."""
     parser = argparse.ArgumentParser(
         prog="tamp simulate", description="Replay a solution file in pybullet physics."
     )
@@ -920,6 +1328,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--solution", type=int, default=0, help="successful solution (0: best)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the liquid's packing jitter")
     parser.add_argument("--gui", action="store_true", help="show pybullet's GUI")
+    parser.add_argument(
+        "--write", action="store_true", help="store the result in FILE (the solution's physics)"
+    )
     parser.add_argument("--json", action="store_true", help="end with the report as JSON")
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     settings = ReplaySettings()
@@ -927,6 +1338,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.file, solution=args.solution, seed=args.seed, gui=args.gui, settings=settings
     )
     _print_report(report, settings.drift_limit)
+    if args.write:
+        add_physics(args.file, {report.solution_id: report.physics_record()})
+        print(f"stored the replay in {args.file} (solution {args.solution}'s physics)")
     if args.json:
         print(json.dumps(report.to_dict()))
     return 0 if report.success else 1

@@ -13,6 +13,7 @@ from stages.builtin._common import (
     robot_state_of,
 )
 from stages.compute import Propagator
+from stages.controller import Controller
 from stages.flags import Direction
 from stages.interface import InterfaceState
 from stages.solution import SubTrajectory
@@ -33,6 +34,10 @@ class MotionStage(Propagator):
     forward in time. The cost is the trajectory's duration (s) unless a cost term is given.
     A failure keeps the part of the motion that was achieved, if any, and the solver's reason.
     Subclasses implement :meth:`goal`.
+
+    ``controller`` (:class:`~stages.controller.Controller`) says how the trajectory is to be
+    driven and goes with the solution into the solution file; default: position control
+    (:meth:`controller_for`; the gripper's close drives by force).
     """
 
     def __init__(
@@ -42,6 +47,7 @@ class MotionStage(Propagator):
         *,
         robot: RobotModel | None = None,
         direction: Direction | str = Direction.EITHER,
+        controller: Controller | None = None,
         **options: Any,
     ) -> None:
         super().__init__(name, direction=direction, **options)
@@ -54,8 +60,15 @@ class MotionStage(Propagator):
         p = self.properties
         declare_robot_properties(p, eef=True, group=True)
         p.declare("solver", type=Solver, default=solver, description="how the motion is planned")
+        p.declare(
+            "controller",
+            type=Controller,
+            description="how the trajectory is to be driven (default: controller_for)",
+        )
         if robot is not None:
             p["robot"] = robot
+        if controller is not None:
+            p["controller"] = controller
 
     def init(self) -> None:
         self._robot = resolve_robot(self)
@@ -72,6 +85,12 @@ class MotionStage(Propagator):
     ) -> tuple[bool, str]:
         """Whether the result counts as a success, and its comment (default: the solver's)."""
         return bool(result), result.message
+
+    def controller_for(self, forward: bool) -> Controller:
+        """How the trajectory is to be driven: the ``controller`` property when set, else
+        position control."""
+        controller = self.properties.get("controller")
+        return Controller.position() if controller is None else controller
 
     def plan_with(self, state: RobotState, goal: Goal, group: str, forward: bool) -> SolverResult:
         """Call the solver (subclasses may pass extra options)."""
@@ -105,7 +124,10 @@ class MotionStage(Propagator):
             traj = reverse_trajectory(traj)
         reached = state.with_q(result.end_q)
         cost = traj.duration if (ok and traj is not None) else (0.0 if ok else math.inf)
-        sol = SubTrajectory(traj, cost=cost, comment=comment, markers=markers)
+        controller = None if traj is None else self.controller_for(forward)
+        sol = SubTrajectory(
+            traj, cost=cost, comment=comment, markers=markers, controller=controller
+        )
         self._send(source, reached, sol, forward)
 
     def _send(

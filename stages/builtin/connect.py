@@ -16,6 +16,7 @@ from stages.builtin._common import (
     robot_state_of,
 )
 from stages.connector import Connector, default_compatibility
+from stages.controller import Controller
 from stages.interface import InterfaceState
 from stages.solution import SubTrajectory
 from stages.solvers import JointGoal, SamplingPlanner, Solver, concatenate_trajectories
@@ -171,7 +172,14 @@ class Connect(Connector):
         if parts:
             traj = concatenate_trajectories(parts, robot.joint_names, a.q)
             self.connect(
-                start, end, SubTrajectory(traj, cost=traj.duration, comment="; ".join(comments))
+                start,
+                end,
+                SubTrajectory(
+                    traj,
+                    cost=traj.duration,
+                    comment="; ".join(comments),
+                    controller=Controller.position(),  # free space: track the path stiffly
+                ),
             )
         else:
             self.connect(start, end, SubTrajectory(cost=0.0, comment="already there"))

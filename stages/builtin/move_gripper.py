@@ -9,6 +9,7 @@ import numpy as np
 
 from stages.builtin._common import resolve_eef
 from stages.builtin._motion import MotionStage
+from stages.controller import Controller
 from stages.flags import Direction
 from stages.properties import Source
 from stages.solvers import Goal, JointGoal, JointInterpolationPlanner, Solver
@@ -36,6 +37,11 @@ class Gripper(MotionStage):
     duration (s). Backwards (when a generator comes after it) the motion ends in the later
     state, whose fingers must be at the target, and starts from the other end (open before a
     close, closed before an open).
+
+    Controller (unless ``controller`` is given): a close is driven by force, at most the end
+    effector's ``max_grasp_force`` per finger, and keeps squeezing until the gripper is
+    driven again (the planned close stops where the fingers touch the model, so a position
+    close would not squeeze an object a little smaller than its model); an open by position.
     """
 
     def __init__(
@@ -90,6 +96,17 @@ class Gripper(MotionStage):
                 f"positions: {len(ee.gripper_joints)} values needed "
                 f"({', '.join(ee.gripper_joints)}), got {len(positions)}"
             )
+
+    def controller_for(self, forward: bool) -> Controller:
+        """The ``controller`` property when set; else effort at the end effector's
+        ``max_grasp_force`` (N per finger) for a close, position control for an open."""
+        controller = self.properties.get("controller")
+        if controller is not None:
+            return controller
+        if self.properties["action"] == "close":
+            ee = resolve_eef(self, self._robot)
+            return Controller.effort(float(ee.max_grasp_force))
+        return Controller.position()
 
     def target_positions(self, forward: bool) -> np.ndarray:
         """The gripper joint values (m) this stage moves to (forward) or comes from

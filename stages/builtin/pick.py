@@ -5,7 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from stages.builtin._common import as_names, declare_object_properties
+from stages.builtin._common import (
+    as_names,
+    declare_object_properties,
+    resolve_eef,
+    resolve_robot,
+)
 from stages.builtin.compute_ik import ComputeIK
 from stages.builtin.generate_grasp_pose import GenerateGraspPose
 from stages.builtin.modify_scene import ModifyScene
@@ -27,7 +32,8 @@ class Pick(SerialContainer):
     """Picks up ``object`` (MTC's Pick): a serial container of
 
     1. ``approach object``: :class:`MoveRelative` along the tool's approach axis
-       (``approach_direction`` in the tool frame, default ``(0, 0, 1)``) by
+       (``approach_direction`` in the tool frame, default the end effector's
+       ``approach_axis`` from the robot config) by
        ``approach_min_distance`` to ``approach_max_distance`` m; planned backwards from the
        grasp, so it ends there;
     2. ``grasp pose IK``: :class:`ComputeIK` around the grasp generator (default a
@@ -60,7 +66,7 @@ class Pick(SerialContainer):
         grasp_generator: Stage | None = None,
         grasp_options: Mapping[str, Any] | None = None,
         support: str | Sequence[str] | None = None,
-        approach_direction: Sequence[float] = (0.0, 0.0, 1.0),
+        approach_direction: Sequence[float] | None = None,
         approach_min_distance: float = 0.05,
         approach_max_distance: float = 0.1,
         lift_direction: Sequence[float] = (0.0, 0.0, 1.0),
@@ -80,9 +86,11 @@ class Pick(SerialContainer):
         cartesian = CartesianPlanner() if cartesian is None else cartesian
         fwd = GRASP_PROPERTIES
 
+        # None: the end effector's approach axis, known once the robot is (see init)
+        self._approach_from_config = approach_direction is None
         self.approach = MoveRelative(
             "approach object",
-            approach_direction,
+            (0.0, 0.0, 1.0) if approach_direction is None else approach_direction,
             reference="frame",
             min_distance=approach_min_distance,
             max_distance=approach_max_distance,
@@ -146,6 +154,7 @@ class Pick(SerialContainer):
     ) -> Pick:
         """The approach: ``direction`` in the tool frame (``reference="frame"``) or the world,
         between ``min_distance`` and ``max_distance`` m (MTC's setApproachMotion)."""
+        self._approach_from_config = False
         self.approach.set_motion(
             direction, reference=reference, min_distance=min_distance, max_distance=max_distance
         )
@@ -165,6 +174,12 @@ class Pick(SerialContainer):
             direction, reference=reference, min_distance=min_distance, max_distance=max_distance
         )
         return self
+
+    def init(self) -> None:
+        super().init()
+        if self._approach_from_config:  # runs before the children's init
+            axis = resolve_eef(self, resolve_robot(self)).approach_axis
+            self.approach.properties["direction"] = tuple(float(v) for v in axis)
 
     def set_monitored_stage(self, stage: Stage) -> Pick:
         """The stage whose end states the grasp generator starts from."""

@@ -7,7 +7,12 @@ from typing import Any
 
 import numpy as np
 
-from stages.builtin._common import as_names, declare_object_properties
+from stages.builtin._common import (
+    as_names,
+    declare_object_properties,
+    resolve_eef,
+    resolve_robot,
+)
 from stages.builtin.compute_ik import ComputeIK
 from stages.builtin.generate_place_pose import GeneratePlacePose
 from stages.builtin.modify_scene import ModifyScene
@@ -15,11 +20,17 @@ from stages.builtin.move_gripper import Gripper
 from stages.builtin.move_relative import MoveRelative
 from stages.builtin.pick import GRASP_PROPERTIES
 from stages.container import SerialContainer
+from stages.controller import Controller
 from stages.solvers import CartesianPlanner, JointInterpolationPlanner, Solver
 from stages.stage import Stage
 from tamp.core.robot_model import RobotModel
 
-__all__ = ["Place"]
+__all__ = ["LOWER_CONTROLLER", "Place"]
+
+#: How ``lower object`` is driven by default: it ends with the object on its support, so a
+#: joint-space impedance (N·m/rad, N·m·s/rad, every arm joint) that yields a few millimetres
+#: to the contact instead of pressing with the joints' full torque.
+LOWER_CONTROLLER = Controller.compliant(stiffness=400.0, damping=20.0)
 
 
 class Place(SerialContainer):
@@ -38,6 +49,10 @@ class Place(SerialContainer):
     6. ``retreat``: :class:`MoveRelative` along ``retreat_direction`` (tool frame, default
        back out along the approach axis) by ``retreat_min_distance`` to
        ``retreat_max_distance`` m.
+
+    ``lower_controller`` drives the lowering (default :data:`LOWER_CONTROLLER`, compliant:
+    it ends in contact); the others take their stages' defaults (position; the open by
+    position).
 
     The children are attributes (``lower``, ``place_ik``, ``generator``, ``open``,
     ``forbid_contact``, ``detach``, ``retreat``); a Connect belongs before the place (from
@@ -62,13 +77,14 @@ class Place(SerialContainer):
         lower_direction: Sequence[float] = (0.0, 0.0, -1.0),
         lower_min_distance: float = 0.03,
         lower_max_distance: float = 0.1,
-        retreat_direction: Sequence[float] = (0.0, 0.0, -1.0),
+        retreat_direction: Sequence[float] | None = None,
         retreat_min_distance: float = 0.05,
         retreat_max_distance: float = 0.1,
         max_ik_solutions: int = 2,
         min_solution_distance: float = 0.1,
         cartesian: CartesianPlanner | None = None,
         gripper_solver: Solver | None = None,
+        lower_controller: Controller = LOWER_CONTROLLER,
         robot: RobotModel | None = None,
         eef: str | None = None,
         **options: Any,
@@ -87,6 +103,7 @@ class Place(SerialContainer):
             min_distance=lower_min_distance,
             max_distance=lower_max_distance,
             solver=cartesian,
+            controller=lower_controller,
             forwarded_properties=fwd,
         )
         if place_generator is None:
@@ -117,9 +134,11 @@ class Place(SerialContainer):
         self.forbid_contact = ModifyScene("forbid contact", forwarded_properties=fwd)
         self.forbid_contact.forbid_collisions(object)
         self.detach = ModifyScene("detach object", forwarded_properties=fwd).detach(object)
+        # None: back out along the end effector's approach axis, known once the robot is
+        self._retreat_from_config = retreat_direction is None
         self.retreat = MoveRelative(
             "retreat",
-            retreat_direction,
+            (0.0, 0.0, -1.0) if retreat_direction is None else retreat_direction,
             reference="frame",
             min_distance=retreat_min_distance,
             max_distance=retreat_max_distance,
@@ -153,10 +172,17 @@ class Place(SerialContainer):
         reference: str = "frame",
     ) -> Place:
         """The retreat after releasing (MTC's setRetractMotion)."""
+        self._retreat_from_config = False
         self.retreat.set_motion(
             direction, reference=reference, min_distance=min_distance, max_distance=max_distance
         )
         return self
+
+    def init(self) -> None:
+        super().init()
+        if self._retreat_from_config:  # runs before the children's init
+            axis = resolve_eef(self, resolve_robot(self)).approach_axis
+            self.retreat.properties["direction"] = tuple(-float(v) for v in axis)
 
     def set_monitored_stage(self, stage: Stage) -> Place:
         """The stage whose end states the place generator starts from (usually the pick)."""

@@ -22,6 +22,7 @@ from stages.builtin._common import (
 )
 from stages.builtin.generate_place_pose import support_top
 from stages.compute import Propagator
+from stages.controller import Controller
 from stages.flags import Direction
 from stages.interface import InterfaceState
 from stages.properties import Source
@@ -216,4 +217,10 @@ class Pour(Propagator):
         parts.append(reverse_trajectory(tilted))
         traj = concatenate_trajectories(parts, robot.joint_names, state.q)
         comment = f"tilted {math.degrees(tilt):.0f} deg over {target}, held {p['hold']:g} s"
-        return SubTrajectory(traj, cost=traj.duration, comment=comment, markers=markers)
+        return SubTrajectory(
+            traj,
+            cost=traj.duration,
+            comment=comment,
+            markers=markers,
+            controller=Controller.position(),  # the tilt follows the planned pivot
+        )

@@ -3,7 +3,9 @@
 Reads every problem file in ``--data`` (default ``../shared/benchmarks/mbm``; any file in the
 ``mbm-plain-json/1`` format works), builds each scene with exact boxes and cylinders, holds the
 fingers at the problem's values, uses MotionBenchMaker's joint limits, plans every problem with
-``--planner`` (RRT-Connect by default) within ``--time-limit`` seconds, simplifies the path, and
+``--planner`` (RRT-Connect by default) within ``--time-limit`` seconds, simplifies the path (with
+``--simplifier``: ``auto``, the default, is the compiled shortcutter for RRT-Connect's paths and
+OMPL's PathSimplifier for the other planners'; ``shortcut`` or ``ompl`` chooses one), and
 checks every returned path densely with exact geometry: coal alone (no sphere filter), at states
 spaced so that no robot point moves more than 5 mm between them.
 
@@ -32,7 +34,7 @@ import numpy as np
 from tamp.bench.mbm_data import MBMProblem, benchmarks_dir, load_mbm_sets, mbm_robot
 from tamp.core.collision import CollisionChecker
 from tamp.errors import InputError
-from tamp.motion.planning import PlanningProblem, plan
+from tamp.motion.planning import SIMPLIFIERS, PlanningProblem, plan
 
 log = logging.getLogger(__name__)
 
@@ -145,6 +147,7 @@ def run_problem(
     seed: int,
     validate: bool = True,
     direct_connection: bool = True,
+    simplifier: str = "auto",
 ) -> dict:
     """Plan one problem and check its path; returns a row of figures."""
     robot = mbm_robot()
@@ -160,6 +163,7 @@ def run_problem(
         time_limit=time_limit,
         seed=seed + problem.index,
         direct_connection=direct_connection,
+        simplifier=simplifier,
     )
     t0 = time.perf_counter()
     result = plan(request)
@@ -193,6 +197,7 @@ def run(
     limit: int | None = None,
     seed: int = 0,
     progress: bool = False,
+    simplifier: str = "auto",
 ) -> dict:
     """Run the benchmark and return ``{"sets": {name: summary}, "all": summary, ...}``."""
     problem_sets = load_mbm_sets(data, sets)
@@ -204,14 +209,17 @@ def run(
     # compile (or load) everything first, the planner too: a straight line would skip it
     run_problem(
         first, planner=planner, time_limit=time_limit, seed=seed, validate=False,
-        direct_connection=False,
+        direct_connection=False, simplifier=simplifier,
     )  # fmt: skip
     per_set: dict[str, dict] = {}
     rows_all: list[dict] = []
     for name, problems in problem_sets.items():
         rows = []
         for k, problem in enumerate(problems[:limit] if limit else problems):
-            rows.append(run_problem(problem, planner=planner, time_limit=time_limit, seed=seed))
+            row = run_problem(
+                problem, planner=planner, time_limit=time_limit, seed=seed, simplifier=simplifier
+            )
+            rows.append(row)
             if progress:
                 print(f"\r{name}: {k + 1}/{len(problems)}", end="", file=sys.stderr, flush=True)
         if progress:
@@ -220,6 +228,8 @@ def run(
         rows_all += rows
     return {
         "planner": planner,
+        "simplifier": simplifier,
+        "seed": seed,
         "time_limit_s": time_limit,
         "check_resolution_m": CHECK_RESOLUTION,
         "sets": per_set,
@@ -238,6 +248,12 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--time-limit", type=float, default=10.0, help="seconds per problem")
     parser.add_argument("--limit", type=int, help="at most this many problems per set")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--simplifier",
+        default="auto",
+        choices=SIMPLIFIERS,
+        help="how paths are shortened (default auto: the compiled shortcutter for rrt_connect)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object last")
     parser.add_argument(
         "--ray",
@@ -276,6 +292,7 @@ def main(argv: list[str]) -> int:
         limit=args.limit,
         seed=args.seed,
         progress=sys.stderr.isatty(),
+        simplifier=args.simplifier,
     )
     if args.json:
         print(json.dumps(figures))

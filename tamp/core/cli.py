@@ -3,7 +3,8 @@
 - ``tamp robot self-collisions ROBOT [--samples N] [--seed S] [--out FILE]`` regenerates the file of
   link pairs that self-collision checking skips (the file the robot config names in
   ``disabled_collisions_file``, unless ``--out`` says otherwise).
-- ``tamp robot info ROBOT`` prints the joints, groups, end effectors and named poses.
+- ``tamp robot info ROBOT`` prints the joints (mimic joints with the joint they follow), groups,
+  end effectors and named poses; ``tamp robot info`` lists the built-in robots.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tamp.core.robot_config import load_robot_config
+from tamp.core.robot_config import builtin_robots, command_argument, load_robot_config
 from tamp.core.robot_model import RobotModel
 from tamp.core.self_collision import compute_disabled_pairs, write_disabled_pairs
 
@@ -25,24 +26,44 @@ def main(argv: list[str]) -> int:
     sc.add_argument("--seed", type=int, default=0, help="random seed")
     sc.add_argument("--out", help="output file (default: the config's disabled_collisions_file)")
     info = sub.add_parser("info", help="print the robot's joints, groups and poses")
-    info.add_argument("robot", help="built-in robot name (panda) or robot config YAML")
+    info.add_argument(
+        "robot", nargs="?", help="built-in robot name (panda) or robot config YAML; none: list"
+    )
     args = parser.parse_args(argv)
 
-    config = load_robot_config(args.robot)
+    if args.command == "info" and args.robot is None:
+        for name in builtin_robots():
+            config = load_robot_config(name)
+            print(f"{name}: {config.urdf.name} ({config.source})")
+        return 0
+    config = load_robot_config(args.robot, missing_pairs_ok=args.command == "self-collisions")
     if args.command == "info":
         robot = RobotModel(config)
-        print(f"robot {robot.name}: {robot.nq} joints, URDF {config.urdf}")
+        print(
+            f"robot {robot.name}: {robot.nq} joints ({robot.dof} degrees of freedom), "
+            f"URDF {config.urdf}"
+        )
         for joint in robot.joints:
+            follows = (
+                f" mimic: {joint.mimic.multiplier:g} * {joint.mimic.joint} {joint.mimic.offset:+g}"
+                if joint.mimic is not None
+                else ""
+            )
             print(
-                f"  {joint.name:<24} {joint.kind:<9} [{joint.lower:+.4f}, {joint.upper:+.4f}] "
-                f"v<={joint.max_velocity:g} a<={joint.max_acceleration:g}"
+                f"  {joint.name:<26} {joint.kind:<9} [{joint.lower:+.4f}, {joint.upper:+.4f}] "
+                f"v<={joint.max_velocity:g} a<={joint.max_acceleration:g}{follows}"
             )
         for group, joints in robot.groups.items():
-            print(f"  group {group}: {', '.join(joints)}")
+            default = " (default)" if group == robot.default_group else ""
+            print(f"  group {group}{default}: {', '.join(joints)}")
         for ee in robot.end_effectors.values():
-            print(f"  end effector {ee.name}: tool frame {ee.tool_frame.name} on {ee.parent_link}")
+            print(
+                f"  end effector {ee.name}: tool frame {ee.tool_frame.name} on {ee.parent_link}, "
+                f"gripper joints {', '.join(ee.gripper_joints)}"
+            )
         for pose in robot.named_poses:
             print(f"  named pose {pose}")
+        print(f"  self-collision pairs skipped: {len(robot.disabled_pairs)}")
         return 0
 
     # Sample without the old pairs so that the result depends only on the URDF and the seed.
@@ -54,6 +75,6 @@ def main(argv: list[str]) -> int:
     if out is None:
         print("no --out given and the config names no disabled_collisions_file", file=sys.stderr)
         return 2
-    write_disabled_pairs(out, report, config.name)
+    write_disabled_pairs(out, report, config.name, command_robot=command_argument(config.source))
     print(f"wrote {len(report.pairs)} disabled pairs to {out}")
     return 0

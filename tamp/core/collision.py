@@ -377,14 +377,21 @@ def _pack_exact(
             -1, 5
         )
         kinds = np.array([shape.kind for shape in shapes], dtype=np.int64)
-        # the polytopes' edge graphs, as CSR over the concatenated vertices
-        neighbours: list[list[int]] = [[] for _ in range(offsets[-1])]
-        for shape, first in zip(shapes, offsets, strict=False):
-            for i, j in shape.edges:
-                neighbours[first + int(i)].append(first + int(j))
-                neighbours[first + int(j)].append(first + int(i))
-        adj_start = np.cumsum([0] + [len(n) for n in neighbours]).astype(np.int64)
-        adj = np.array([k for n in neighbours for k in n], dtype=np.int64)
+        # the polytopes' edge graphs, as CSR over the concatenated vertices: each vertex's
+        # neighbours in the order of the edges (a stable sort of both directions of every edge,
+        # interleaved, by their first vertex; in numpy, as a Python loop over the Panda's hull
+        # edges this took 15 of a checker build's 23 ms)
+        ends = [
+            shape.edges.reshape(-1, 2) + first
+            for shape, first in zip(shapes, offsets, strict=False)
+        ]
+        edges = np.concatenate(ends).astype(np.int64) if ends else np.zeros((0, 2), np.int64)
+        src = edges.reshape(-1)  # i0, j0, i1, j1, ...
+        dst = edges[:, ::-1].reshape(-1)  # j0, i0, j1, i1, ...
+        order = np.argsort(src, kind="stable")
+        adj = np.ascontiguousarray(dst[order], dtype=np.int64)
+        counts = np.bincount(src, minlength=offsets[-1])[: offsets[-1]]
+        adj_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         return {
             "kind": kinds,
             "vert": offsets,

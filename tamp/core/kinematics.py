@@ -152,7 +152,7 @@ def solve_ik(
     frame: str,
     X_WF: np.ndarray,
     *,
-    group: str | Sequence[str] = "arm",
+    group: str | Sequence[str] | None = None,
     q_seed: np.ndarray | None = None,
     rng: np.random.Generator | int | None = 0,
     position_tolerance: float = 1e-4,
@@ -167,13 +167,14 @@ def solve_ik(
 ) -> IKResult:
     """Joint vectors that put ``frame`` at the world pose ``X_WF``.
 
-    Only the joints of ``group`` (a group name or a list of joint names) move; the others keep
-    their values from ``q_seed`` (the neutral configuration by default). Tolerances are in
-    metres and radians; ``position_only`` ignores orientation. The first attempt starts from
-    ``q_seed``, later ones from uniform random joint vectors drawn from ``rng`` (a Generator or
-    a seed: the same seed gives the same answer). Solutions closer than ``min_distance`` (rad,
-    Euclidean over the group's joints) to an earlier one are skipped. With ``checker`` (a
-    :class:`~tamp.core.collision.CollisionChecker`), solutions in collision are skipped.
+    Only the joints of ``group`` (a group name or a list of joint names; default the robot
+    config's ``default_group``) move; the others keep their values from ``q_seed`` (the neutral
+    configuration by default). Tolerances are in metres and radians; ``position_only`` ignores
+    orientation. The first attempt starts from ``q_seed``, later ones from uniform random joint
+    vectors drawn from ``rng`` (a Generator or a seed: the same seed gives the same answer).
+    Solutions closer than ``min_distance`` (rad, Euclidean over the group's joints) to an
+    earlier one are skipped. With ``checker`` (a :class:`~tamp.core.collision.CollisionChecker`),
+    solutions in collision are skipped.
     Stops after ``max_solutions``, ``max_attempts`` or ``time_limit`` seconds.
 
     An unreachable pose is not an error: the result is empty and says why.
@@ -198,6 +199,8 @@ def solve_ik(
     ):
         if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
             raise InputError(f"IK {name} must be an integer >= 1, got {value!r}")
+    if group is None:
+        group = robot.default_group
     if isinstance(group, str):
         active_idx = robot.group_indices(group)
     else:

@@ -1,9 +1,10 @@
 """Robot configuration: the YAML that sits beside a URDF and says how to use the robot.
 
 A config names the URDF (and the folders its ``package://`` meshes resolve against), the joint
-groups (``arm``, ``hand``), the end effectors (tool frame, gripper joints, open and closed values,
-approach and closing axes), named poses (``ready``), velocity and acceleration limits, joints held
-fixed, and a file with the link pairs that self-collision checking skips.
+groups (``arm``, ``hand``) and the one that IK, planning and Cartesian moves use unless told
+otherwise (``default_group``), the end effectors (tool frame, gripper joints, open and closed
+values, approach and closing axes), named poses (``ready``), velocity and acceleration limits,
+joints held fixed, and a file with the link pairs that self-collision checking skips.
 
 Paths in a config are relative to the config file, or ``pybullet_data:REL`` for a file in the
 pybullet wheel's data folder (the built-in Panda uses that). Units: metres, radians, seconds,
@@ -29,6 +30,8 @@ __all__ = [
     "RobotConfig",
     "ToolFrameConfig",
     "builtin_robot_path",
+    "builtin_robots",
+    "command_argument",
     "is_dir",
     "is_file",
     "load_robot_config",
@@ -99,6 +102,7 @@ class RobotConfig:
     fixed_joints: dict[str, float] = field(default_factory=dict)
     disabled_collisions_file: Path | None = None
     disabled_collisions: tuple[DisabledPair, ...] = ()
+    default_group: str = "arm"
 
     @property
     def disabled_pairs(self) -> frozenset[frozenset[str]]:
@@ -114,9 +118,8 @@ def builtin_robot_path(name: str, *, where: str | None = None) -> Path:
     """
     path = _ROBOTS_DIR / f"{name}.yaml"
     if not is_file(path):
-        known = sorted(p.stem for p in _ROBOTS_DIR.glob("*.yaml") if "_" not in p.stem)
         raise InputError(
-            f"unknown built-in robot {name!r}; built in: {', '.join(known)} "
+            f"unknown built-in robot {name!r}; built in: {', '.join(builtin_robots())} "
             "(or give the path of a robot config .yaml)",
             where=where,
         )
@@ -279,6 +282,7 @@ _TOP_KEYS = {
     "fixed_joints",
     "disabled_collisions_file",
     "disabled_collisions",
+    "default_group",
 }
 _EE_KEYS = {
     "group",
@@ -396,11 +400,47 @@ def read_disabled_pairs(path: Path) -> tuple[DisabledPair, ...]:
     return tuple(pairs)
 
 
-def load_robot_config(path_or_name: str | Path, *, where: str | None = None) -> RobotConfig:
+def _default_group(
+    reader: _Reader, data: LineDict, groups: dict[str, tuple[str, ...]], ee_groups: set[str]
+) -> str:
+    """The group named by ``default_group``; without the key, ``arm`` when there is one, else
+    the only group that is no end effector's (or the first group when all are). InputError
+    (at the key) when that is ambiguous."""
+    if "default_group" in data:
+        group = reader.string(data, "default_group", "default_group")
+        if group not in groups:
+            raise reader.fail(
+                data,
+                "default_group",
+                "default_group",
+                f"unknown group {group!r}; groups: {', '.join(groups)}",
+            )
+        return group
+    if "arm" in groups:
+        return "arm"
+    candidates = [g for g in groups if g not in ee_groups]
+    if len(candidates) == 1:
+        return candidates[0]
+    if not candidates:  # a gripper alone: its own group is all there is
+        return next(iter(groups))
+    raise reader.fail(
+        data,
+        "groups",
+        "default_group",
+        "no group is called 'arm': name the group that IK, planning and Cartesian moves use "
+        f"with default_group (one of: {', '.join(groups)})",
+    )
+
+
+def load_robot_config(
+    path_or_name: str | Path, *, where: str | None = None, missing_pairs_ok: bool = False
+) -> RobotConfig:
     """Load a robot config from a YAML file, or a built-in robot by name (``"panda"``).
 
     Raises :class:`~tamp.errors.InputError` naming file, line and key for a missing key, a value
-    of the wrong type, an unknown key, or a URDF / package folder that does not exist. Joint and
+    of the wrong type, an unknown key, or a URDF / package folder / disabled-collisions file that
+    does not exist (``missing_pairs_ok`` lets the last one be absent: ``tamp robot
+    self-collisions`` is about to write it). Joint and
     link names are checked against the URDF later, by :class:`~tamp.core.robot_model.RobotModel`.
     An unknown built-in name or a missing config file is reported at ``where``, the place
     (``task.yaml:5 (robot)``) that asked for the robot, when the caller gives it.
@@ -496,6 +536,14 @@ def load_robot_config(path_or_name: str | Path, *, where: str | None = None) -> 
         )
         if is_file(disabled_file):
             disabled.extend(read_disabled_pairs(disabled_file))
+        elif not missing_pairs_ok:
+            raise reader.fail(
+                data,
+                key,
+                key,
+                f"file not found: {disabled_file} (generate it with: tamp robot "
+                f"self-collisions {command_argument(path)})",
+            )
     if "disabled_collisions" in data:
         entries = data["disabled_collisions"] or []
         if not isinstance(entries, list):
@@ -530,4 +578,21 @@ def load_robot_config(path_or_name: str | Path, *, where: str | None = None) -> 
         fixed_joints=fixed,
         disabled_collisions_file=disabled_file,
         disabled_collisions=tuple(disabled),
+        default_group=_default_group(
+            reader, data, groups, {ee.group for ee in end_effectors.values()}
+        ),
     )
+
+
+def command_argument(config_path: Path) -> str:
+    """How a command line names the robot of ``config_path``: its built-in name when it is a
+    built-in config (``panda``), else the config file's path (absolute)."""
+    path = Path(config_path).resolve()
+    if path.parent == _ROBOTS_DIR and "_" not in path.stem:
+        return path.stem
+    return str(path)
+
+
+def builtin_robots() -> tuple[str, ...]:
+    """The names of the built-in robots (``panda``, ``xarm6``), sorted."""
+    return tuple(sorted(p.stem for p in _ROBOTS_DIR.glob("*.yaml") if "_" not in p.stem))

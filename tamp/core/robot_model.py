@@ -12,8 +12,21 @@
 
 The full joint vector ``q`` has one entry per joint of the URDF in pinocchio's order
 (:attr:`RobotModel.joint_names`). Only revolute and prismatic joints are supported; anything else
-is refused with its name. Fixed-base robots only. Frames follow the monogram convention
-(``X_WL`` is link L in world W); the robot's root is the world frame.
+is refused with its name. Fixed-base robots only.
+
+Mimic joints (URDF ``<mimic joint="J" multiplier="m" offset="b"/>``, the linkages of most real
+grippers) are one degree of freedom with the joint they follow: ``q[mimic] = m * q[J] + b``
+always. They keep their entry in ``q`` (the compiled kinematics and collision kernels, pinocchio's
+FK and the solution file see the full configuration), but nothing chooses their values: every
+joint vector that enters the model (:meth:`RobotModel.check_q`, :meth:`RobotModel.check_batch`)
+has them recomputed from their leaders, sampling draws the leaders only, a group that holds a
+leader also moves its mimic joints (so group motions, which interpolate or blend joint vectors,
+keep the relation), and their velocity and acceleration limits are the leader's times ``|m|``.
+Pinocchio 4.1 can build a reduced model itself (``buildModelFromUrdf(..., mimic=True)``); the
+kernels index ``q`` per joint, so the reduction is done here instead.
+
+Frames follow the monogram convention (``X_WL`` is link L in world W); the robot's root is the
+world frame.
 """
 
 from __future__ import annotations
@@ -37,15 +50,25 @@ from tamp.core.shapes import check_solid
 from tamp.core.transforms import pose_from_xyz_rpy
 from tamp.errors import InputError
 
-__all__ = ["JointInfo", "RobotModel", "load_robot"]
+__all__ = ["JointInfo", "Mimic", "RobotModel", "load_robot"]
 
 log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """A joint that follows ``joint``: its value is ``multiplier * q[joint] + offset``
+    (rad or m)."""
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
 class JointInfo:
-    """One actuated joint: its index in ``q``, type, limits (rad or m; per second; per second
-    squared) and the link it moves."""
+    """One joint of ``q``: its index, type, limits (rad or m; per second; per second squared),
+    the link it moves, and for a mimic joint the joint it follows."""
 
     name: str
     index: int
@@ -55,6 +78,30 @@ class JointInfo:
     max_velocity: float
     max_acceleration: float
     child_link: str
+    mimic: Mimic | None = None
+
+
+def _urdf_mimics(urdf: Path) -> dict[str, Mimic]:
+    """``{joint: Mimic}`` for every URDF joint with a ``<mimic>`` element."""
+    root = ET.parse(urdf).getroot()
+    mimics = {}
+    for joint in root.iter("joint"):
+        element = joint.find("mimic")
+        if element is None:
+            continue
+        name = joint.get("name", "")
+        try:
+            multiplier = float(element.get("multiplier", "1"))
+            offset = float(element.get("offset", "0"))
+        except ValueError:
+            raise InputError(
+                f"URDF {urdf}: joint {name!r}: <mimic> multiplier and offset must be numbers"
+            ) from None
+        leader = element.get("joint", "")
+        if not leader:
+            raise InputError(f"URDF {urdf}: joint {name!r}: <mimic> names no joint")
+        mimics[name] = Mimic(leader, multiplier, offset)
+    return mimics
 
 
 def _resolve_mesh(filename: str, urdf: Path, package_dirs: Sequence[Path]) -> Path | None:
@@ -160,6 +207,24 @@ class RobotModel:
                     f"joint {name!r} has no usable position limits ({lower[i]}, {upper[i]}); "
                     f"give them under position_limits in {config.source}"
                 )
+        self.mimics = self._read_mimics(urdf, config)
+        for name, mimic in self.mimics.items():
+            i, k = self._index[name], self._index[mimic.joint]
+            velocity[i] = velocity[k] * abs(mimic.multiplier)
+            acceleration[i] = acceleration[k] * abs(mimic.multiplier)
+        # q[_mimic_idx] = _mimic_mul * q[_mimic_src] + _mimic_off (leaders are never mimics)
+        self._mimic_idx = np.array([self._index[n] for n in self.mimics], dtype=np.intp)
+        self._mimic_src = np.array(
+            [self._index[m.joint] for m in self.mimics.values()], dtype=np.intp
+        )
+        self._mimic_mul = np.array([m.multiplier for m in self.mimics.values()], dtype=float)
+        self._mimic_off = np.array([m.offset for m in self.mimics.values()], dtype=float)
+        self._mimic_list = [
+            (int(i), int(k), float(m), float(b))
+            for i, k, m, b in zip(
+                self._mimic_idx, self._mimic_src, self._mimic_mul, self._mimic_off, strict=True
+            )
+        ]
         self.lower = lower
         self.upper = upper
         self.max_velocity = velocity
@@ -175,9 +240,16 @@ class RobotModel:
                     max_velocity=float(velocity[i]),
                     max_acceleration=float(acceleration[i]),
                     child_link=child_of_joint.get(name, ""),
+                    mimic=self.mimics.get(name),
                 )
             )
         self.joints: tuple[JointInfo, ...] = tuple(joints)
+        #: Indices in ``q`` of the joints that are degrees of freedom (all but mimic joints).
+        self.independent_indices = np.array(
+            [i for i, n in enumerate(self.joint_names) if n not in self.mimics], dtype=np.intp
+        )
+        self.independent_indices.setflags(write=False)
+        self.dof = len(self.independent_indices)
 
         # Tool frames of the end effectors, as operational frames.
         for ee in config.end_effectors.values():
@@ -224,19 +296,39 @@ class RobotModel:
         self._group_indices: dict[str, np.ndarray] = {}
         for group, names in config.groups.items():
             idx = [self.joint_index(n, where=f"{src} (groups.{group})") for n in names]
+            followers = [
+                self._index[m]
+                for m, mimic in self.mimics.items()
+                if mimic.joint in names and self._index[m] not in idx
+            ]
             self.groups[group] = tuple(names)
-            self._group_indices[group] = np.array(idx, dtype=np.intp)
+            self._group_indices[group] = np.array(idx + followers, dtype=np.intp)
+        self.default_group = config.default_group
+        if self.default_group not in self.groups:
+            raise InputError(
+                f"{src} (default_group): unknown group {self.default_group!r}; groups: "
+                f"{', '.join(self.groups)}"
+            )
         self.end_effectors: dict[str, EndEffectorConfig] = dict(config.end_effectors)
         for ee in self.end_effectors.values():
             for joint in ee.gripper_joints:
                 self.joint_index(joint, where=f"{src} (end_effectors.{ee.name}.gripper_joints)")
+            for key in ("open", "closed"):
+                values = dict(zip(ee.gripper_joints, getattr(ee, key), strict=True))
+                self._check_mimic_values(values, f"{src} (end_effectors.{ee.name}.{key})")
             for link in ee.links:
                 self.check_link(link, where=f"{src} (end_effectors.{ee.name}.links)")
         self.fixed_joints = dict(config.fixed_joints)
         for joint in self.fixed_joints:
             self.joint_index(joint, where=f"{src} (fixed_joints)")
+            if joint in self.mimics:
+                raise InputError(
+                    f"{src} (fixed_joints): joint {joint!r} follows {self.mimics[joint].joint!r} "
+                    "(URDF <mimic>); fix the joint it follows"
+                )
         self.named_poses: dict[str, np.ndarray] = {}
         for pose, values in config.named_poses.items():
+            self._check_mimic_values(values, f"{src} (named_poses.{pose})")
             self.named_poses[pose] = self.q_from_dict(
                 values, base=self.neutral(), where=f"{src} (named_poses.{pose})"
             )
@@ -262,6 +354,47 @@ class RobotModel:
             )
             for j in root.iter("joint")
         }
+
+    def _read_mimics(self, urdf: Path, config: RobotConfig) -> dict[str, Mimic]:
+        """The URDF's mimic joints, checked: each follows a joint of the model that is not
+        itself a mimic joint (chains are resolved to their first leader)."""
+        mimics = _urdf_mimics(urdf)
+        for name, mimic in list(mimics.items()):
+            if name not in self._index:
+                del mimics[name]  # a fixed joint with <mimic>: nothing to follow
+                continue
+            seen = {name}
+            while mimic.joint in mimics:  # a chain: follow it to the first leader
+                if mimic.joint in seen:
+                    raise InputError(f"URDF {urdf}: the <mimic> joints of {name!r} form a loop")
+                seen.add(mimic.joint)
+                up = mimics[mimic.joint]
+                mimic = Mimic(
+                    up.joint,
+                    mimic.multiplier * up.multiplier,
+                    mimic.multiplier * up.offset + mimic.offset,
+                )
+            if mimic.joint not in self._index:
+                raise InputError(
+                    f"URDF {urdf}: joint {name!r} mimics {mimic.joint!r}, which is not a "
+                    "revolute or prismatic joint of the robot"
+                )
+            mimics[name] = mimic
+        return mimics
+
+    def _check_mimic_values(self, values: Mapping[str, float], where: str) -> None:
+        """InputError when ``values`` gives a mimic joint a value its leader contradicts."""
+        for name, value in values.items():
+            mimic = self.mimics.get(name)
+            if mimic is None or mimic.joint not in values:
+                continue
+            expected = mimic.multiplier * float(values[mimic.joint]) + mimic.offset
+            if abs(float(value) - expected) > 1e-9:
+                raise InputError(
+                    f"{where}: joint {name!r} follows {mimic.joint!r} (URDF <mimic>, "
+                    f"{mimic.multiplier:g} * {mimic.joint} {mimic.offset:+g}), so it is "
+                    f"{expected:g} there, not {float(value):g}"
+                )
 
     @staticmethod
     def _frame_id_in(model, name: str, where: str) -> int:
@@ -343,11 +476,12 @@ class RobotModel:
             ) from None
 
     def neutral(self) -> np.ndarray:
-        """A reference configuration: mid-range, clamped to limits, with fixed joints applied."""
+        """A reference configuration: zero clamped to the limits, with fixed joints applied and
+        mimic joints following."""
         q = np.clip(np.zeros(self.nq), self.lower, self.upper)
         for joint, value in self.fixed_joints.items():
             q[self._index[joint]] = value
-        return q
+        return self.apply_mimic(q)
 
     def named_pose(self, name: str) -> np.ndarray:
         """A named configuration (``ready``) as a full joint vector (a copy)."""
@@ -366,24 +500,47 @@ class RobotModel:
         q = self.neutral() if base is None else self.check_q(base).copy()
         for joint, value in values.items():
             q[self.joint_index(joint, where=where)] = float(value)
-        return q
+        return self.apply_mimic(q)
 
     def q_to_dict(self, q: np.ndarray) -> dict[str, float]:
         """``{joint name: value}`` of a full joint vector."""
         q = self.check_q(q)
         return {name: float(q[i]) for i, name in enumerate(self.joint_names)}
 
+    def apply_mimic(self, q: np.ndarray) -> np.ndarray:
+        """``q`` (one vector or an (N, nq) batch) with every mimic joint set from the joint it
+        follows; ``q`` itself when the robot has no mimic joints or they already agree, else a
+        copy."""
+        if not self._mimic_list:
+            return q
+        if q.ndim == 1:  # the common case, a few scalars: a loop beats fancy indexing (~3 us)
+            copied = False
+            for i, k, m, b in self._mimic_list:
+                value = m * q[k] + b
+                if q[i] != value:
+                    if not copied:
+                        q, copied = q.copy(), True
+                    q[i] = value
+            return q
+        values = q[..., self._mimic_src] * self._mimic_mul + self._mimic_off
+        if np.array_equal(q[..., self._mimic_idx], values):
+            return q
+        q = q.copy()
+        q[..., self._mimic_idx] = values
+        return q
+
     def check_q(self, q: Sequence[float] | np.ndarray, what: str = "joint vector") -> np.ndarray:
         """Validate a full joint vector (length ``nq``, finite) before it reaches C++ code.
 
-        Returns it as a contiguous float array; raises InputError saying what is wrong.
+        Returns it as a contiguous float array, with the mimic joints set from the joints they
+        follow (a copy when that changed a value); raises InputError saying what is wrong.
         """
         try:
             array = np.ascontiguousarray(q, dtype=float)
         except (TypeError, ValueError):
             raise InputError(f"{what}: expected {self.nq} numbers, got {q!r:.80}") from None
         if array.shape == (self.nq,) and np.isfinite(array.sum()):
-            return array
+            return self.apply_mimic(array) if self._mimic_list else array
         if array.shape != (self.nq,):
             raise InputError(
                 f"{what}: robot {self.name!r} has {self.nq} joints "
@@ -406,7 +563,7 @@ class RobotModel:
             )
         if not np.isfinite(array).all():
             raise InputError(f"{what}: non-finite values")
-        return array
+        return self.apply_mimic(array)
 
     def within_limits(self, q: np.ndarray, tolerance: float = 0.0) -> bool:
         """Whether every joint is within its position limits (``tolerance`` in rad or m)."""
@@ -428,7 +585,9 @@ class RobotModel:
         """Uniform random configuration(s) within limits.
 
         With ``group``, only that group's joints are sampled and the others come from ``base``
-        (the neutral configuration by default). Fixed joints keep their values.
+        (the neutral configuration by default). Fixed joints keep their values; mimic joints
+        follow the joints they mimic (their draws, kept so that a seed gives the other joints the
+        values it always gave, are overwritten).
         ``size`` gives an (size, nq) array instead of one vector.
         """
         base_q = self.neutral() if base is None else self.check_q(base)
@@ -438,6 +597,7 @@ class RobotModel:
         count = 1 if size is None else int(size)
         Q = np.tile(base_q, (count, 1))
         Q[:, idx] = rng.uniform(self.lower[idx], self.upper[idx], size=(count, len(idx)))
+        Q = self.apply_mimic(Q)
         return Q[0] if size is None else Q
 
     @functools.cached_property

@@ -145,12 +145,20 @@ def compute_disabled_pairs(
     return SelfCollisionReport(result, samples, seed, dict(counts))
 
 
-def write_disabled_pairs(path: Path, report: SelfCollisionReport, robot_name: str) -> None:
-    """Write the disabled pairs as YAML with a header naming the command that made them."""
+def write_disabled_pairs(
+    path: Path, report: SelfCollisionReport, robot_name: str, *, command_robot: str | None = None
+) -> None:
+    """Write the disabled pairs as YAML with a header naming the command that made them.
+
+    ``command_robot`` is how that command names the robot (a built-in name, or the path of
+    the robot config: see :func:`tamp.core.robot_config.command_argument`); default
+    ``robot_name``, right for a built-in robot only.
+    """
+    argument = robot_name if command_robot is None else command_robot
     lines = [
         f"# Link pairs that self-collision checking of {robot_name!r} skips.",
         "# Generated; do not edit by hand. Regenerate with:",
-        f"#   tamp robot self-collisions {robot_name} --samples {report.samples} "
+        f"#   tamp robot self-collisions {argument} --samples {report.samples} "
         f"--seed {report.seed}",
         "# reasons: adjacent (joined by a joint), default (colliding at the default state),",
         "#          always (colliding in >= 95% of samples), never (colliding in no sample)",

@@ -235,7 +235,7 @@ def cartesian_path(
     X_WF_goal: np.ndarray,
     *,
     frame: str | None = None,
-    group: str = "arm",
+    group: str | None = None,
     step: float = 0.01,
     rotation_step: float = 0.05,
     max_joint_jump: float = 0.2,
@@ -250,13 +250,14 @@ def cartesian_path(
     line; see the module docstring.
 
     ``frame``: a robot frame (default: the end effector's tool frame). ``group``: the joints
-    that move (the others are held). ``step`` (m) and ``rotation_step`` (rad) bound the motion
-    of the frame between waypoints. ``max_joint_jump`` (rad, or m) bounds any joint's change
-    between waypoints. ``min_fraction`` in [0, 1]: the result succeeds when at least this
-    fraction of the line is achieved. ``resolution`` (m) is the collision-check resolution.
-    ``position_tolerance`` (m) and ``orientation_tolerance`` (rad) are how exactly each
-    waypoint puts the frame on the line; ``max_iterations`` bounds the solver per waypoint and
-    ``damping`` (dimensionless) is the damped-least-squares factor.
+    that move (the others are held; default the robot config's ``default_group``). ``step`` (m)
+    and ``rotation_step`` (rad) bound the motion of the frame between waypoints.
+    ``max_joint_jump`` (rad, or m) bounds any joint's change between waypoints. ``min_fraction``
+    in [0, 1]: the result succeeds when at least this fraction of the line is achieved.
+    ``resolution`` (m) is the collision-check resolution. ``position_tolerance`` (m) and
+    ``orientation_tolerance`` (rad) are how exactly each waypoint puts the frame on the line;
+    ``max_iterations`` bounds the solver per waypoint and ``damping`` (dimensionless) is the
+    damped-least-squares factor.
     """
     q0 = robot.check_q(q_start, "Cartesian start")
     X_goal = as_pose(X_WF_goal, "Cartesian goal pose")
@@ -276,6 +277,7 @@ def cartesian_path(
     if not math.isfinite(damping) or damping < 0:
         raise InputError(f"damping must be >= 0, got {damping!r}")
 
+    group = robot.default_group if group is None else group
     active = np.zeros(robot.nq, dtype=bool)
     active[robot.group_indices(group)] = True
     for j in robot.fixed_joints:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import enum
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -79,10 +80,29 @@ class GroupSpace:
     resolution: float
     continuous: bool = False
     proven: set[bytes] = field(default_factory=set, repr=False, compare=False)
+    _levers: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
+    _extent: float | None = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def dim(self) -> int:
         return len(self.indices)
+
+    @property
+    def extent(self) -> float:
+        """The largest distance in the space: from the lower to the upper limits, in the
+        metric. Computed once."""
+        if self._extent is None:
+            self._extent = self.metric.distance(self.lower, self.upper)
+        return self._extent
+
+    @property
+    def levers(self) -> np.ndarray:
+        """The checker's lever arms (bodies x joints, m) for every state of this space: widened
+        for a prismatic joint whose range here is beyond what they assume. Computed once; read
+        only, as the compiled motion checks take them."""
+        if self._levers is None:
+            self._levers = self.checker._levers_for(self.full(self.lower), self.full(self.upper))
+        return self._levers
 
     def full(self, x: np.ndarray) -> np.ndarray:
         """Full joint vector of group vector ``x``."""
@@ -117,6 +137,17 @@ class GroupSpace:
             self.proven.add(edge_key(qa, qb))
         return free
 
+    def record_proven(self, path: np.ndarray, flags: np.ndarray) -> None:
+        """Record in :attr:`proven` the edges of ``path`` (group vectors) whose ``flags`` say a
+        check proved them free continuously."""
+        if not flags.any():
+            return
+        full = np.empty((len(path), len(self.base)))
+        full[:] = self.base
+        full[:, self.indices] = path
+        for k in np.flatnonzero(flags).tolist():
+            self.proven.add(edge_key(full[k], full[k + 1]))
+
     def certified_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Whether the motion from ``xa`` to ``xb`` is free continuously: a lookup in
         :attr:`proven`, else a continuous check (recorded when it passes)."""
@@ -135,12 +166,16 @@ class GroupSpace:
 
 @dataclass(frozen=True)
 class BackendResult:
-    """What a planner backend returns to :func:`plan`."""
+    """What a planner backend returns to :func:`plan`: a status, the path (group vectors), the
+    tree or roadmap size, a message, and, when the backend knows it, ``proven``: one flag per
+    edge of the path, True where a check proved the edge free continuously (the backend does not
+    record those edges in :attr:`GroupSpace.proven`; :func:`plan` does, where it needs them)."""
 
     status: PlanStatus
-    path: list[np.ndarray] | None
+    path: Sequence[np.ndarray] | np.ndarray | None
     tree_size: int = 0
     message: str = ""
+    proven: np.ndarray | None = None
 
 
 def nearest_first(metric: Metric, x: np.ndarray, goals: list[np.ndarray]) -> np.ndarray:

@@ -118,9 +118,17 @@ class OmplSpace:
 
     With a weighted metric OMPL's coordinates are the group's scaled by the weights, so that
     OMPL's L2 distance is the weighted one.
+
+    After ``deadline`` (a ``time.perf_counter()`` time; none by default) every state and motion
+    is invalid: OMPL's planners check their termination condition once per iteration, and an
+    iteration of PRM, KPIECE or AORRTC checks many long motions (measured: 10 ms budgets ended
+    after 15-29 ms). Refusing the rest is conservative (nothing unchecked enters a path) and
+    ends the iteration at once; before the deadline nothing changes.
     """
 
-    def __init__(self, space: GroupSpace) -> None:
+    def __init__(
+        self, space: GroupSpace, *, deadline: float = math.inf, count_valid: bool = False
+    ) -> None:
         ob, _, _ = _ompl()
         if space.metric.kind == "l1":
             raise InputError(
@@ -159,8 +167,26 @@ class OmplSpace:
                 q[indices[i]] = state[i] if unit else state[i] / scale[i]
             return q
 
+        clock = time.perf_counter
+        # (a list, not an attribute of self: the callback must not keep self, which keeps the
+        # space information that keeps the callback, alive through C++)
+        counts = self._counts = [0]
+
         def is_valid(state) -> bool:
+            if clock() > deadline:
+                return False
             return checker.is_valid_unchecked(fill(q_a, state))
+
+        def is_valid_counted(state) -> bool:
+            if clock() > deadline:
+                return False
+            if checker.is_valid_unchecked(fill(q_a, state)):
+                counts[0] += 1
+                return True
+            return False
+
+        if count_valid:
+            is_valid = is_valid_counted
 
         self.si.setStateValidityChecker(is_valid)
 
@@ -168,6 +194,8 @@ class OmplSpace:
             """Checks a whole edge in one compiled call, at the problem's workspace resolution."""
 
             def checkMotion(self, s1, s2, *rest):
+                if clock() > deadline:
+                    return False
                 # (an edge proven continuously is recorded: certification skips it)
                 return motion_free_full(fill(q_a, s1), fill(q_b, s2), continuous)
 
@@ -179,6 +207,11 @@ class OmplSpace:
         self._motion_validator = _Motion(ob.SpaceInformation(self.state_space))
         self.si.setMotionValidator(self._motion_validator)
         self.si.setup()
+
+    @property
+    def valid_states(self) -> int:
+        """How many states were found valid (with ``count_valid``; else 0)."""
+        return self._counts[0]
 
     def state(self, x: np.ndarray):
         """An OMPL state for group vector ``x`` (values set one by one: ``copyFromReals``
@@ -227,8 +260,16 @@ def _configure(planner, name: str, options: dict[str, Any]) -> None:
             raise InputError(f"planner {name!r} option {key}={value!r}: {error}") from None
 
 
-#: Samples FMT* is given per second of budget when the caller sets no ``num_samples``.
-_FMT_SAMPLES_PER_S = 3000.0
+def _post_reserve(time_limit: float) -> float:
+    """The part of a planning budget (s) that OMPL's planner leaves for what follows it in
+    :func:`tamp.motion.planning.plan`: simplifying and certifying the path, which cannot be
+    interrupted (a few milliseconds in clutter). A quarter of the budget, at most 5 ms."""
+    return min(0.25 * time_limit, 0.005)
+
+
+#: Samples FMT* is given per second of budget when the caller sets no ``num_samples`` (it drew
+#: about 2700 per second on this project's 2-core machine, in a narrow passage; less when busy).
+_FMT_SAMPLES_PER_S = 2000.0
 
 
 def solve(
@@ -243,11 +284,14 @@ def solve(
     options: dict[str, Any],
     mode: str,
 ) -> BackendResult:
-    """Run OMPL planner ``name`` from ``x_start`` to any of ``x_goals`` (group vectors)."""
+    """Run OMPL planner ``name`` from ``x_start`` to any of ``x_goals`` (group vectors), in
+    ``time_limit`` seconds from the call (setup included), less :func:`_post_reserve`."""
     ob, og, ou = _ompl()
     with _OMPL_LOCK:
+        entry = time.perf_counter()
+        deadline = entry + float(time_limit) - _post_reserve(float(time_limit))
         ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)  # a new seed for the RNGs made below
-        osp = OmplSpace(space)
+        osp = OmplSpace(space, deadline=deadline, count_valid=name == "bit_star")
         pdef = ob.ProblemDefinition(osp.si)
         pdef.addStartState(osp.state(x_start))
         goal = ob.GoalStates(osp.si)
@@ -280,21 +324,28 @@ def solve(
         if name == "fmt" and "num_samples" not in options:
             # FMT* draws all its samples and their neighbourhoods before it checks the time:
             # with OMPL's 1000 samples that took 150 ms, so a 50 ms budget ran 3x over. The
-            # sample count follows the budget instead (about 3000 samples/s), so a step that
+            # sample count follows the budget instead (_FMT_SAMPLES_PER_S), so a step that
             # cannot be interrupted stays within the time the caller gave.
             planner.setNumSamples(int(min(1000, max(30, _FMT_SAMPLES_PER_S * time_limit))))
         _configure(planner, name, options)
         planner.setProblemDefinition(pdef)
         planner.setup()
-        condition = ob.timedPlannerTerminationCondition(float(time_limit))
+        left = max(deadline - time.perf_counter(), 1e-4)  # (the setup took some of the time)
+        condition = ob.timedPlannerTerminationCondition(left)
         if mode == "first":
             condition = ob.plannerOrTerminationCondition(
                 condition, ob.exactSolnPlannerTerminationCondition(pdef)
             )
         status = planner.solve(condition)
-        data = ob.PlannerData(osp.si)
-        planner.getPlannerData(data)
-        tree_size = int(data.numVertices())
+        if name == "bit_star":
+            # BIT*'s getPlannerData leaves its graph keeping the space information alive in C++
+            # until exit (nanobind then reports it and our validator as leaked, in a pure-OMPL
+            # script too): count the states its graph was built from instead
+            tree_size = osp.valid_states
+        else:
+            data = ob.PlannerData(osp.si)
+            planner.getPlannerData(data)
+            tree_size = int(data.numVertices())
         text = status.asString() if hasattr(status, "asString") else str(status)
         has_path = pdef.hasSolution()
         path = osp.path_to_array(pdef.getSolutionPath()) if has_path else None
@@ -345,15 +396,17 @@ def simplify_path(space: GroupSpace, path: np.ndarray, time_limit: float, seed: 
     continuously by our validator (no B-spline smoothing: its curves hug obstacles, where
     continuous checks are slow and often fail), and the edges kept from the input are checked
     continuously before the result is returned. Returns the new path, or the input when the
-    result does not check; ``time_limit`` (s) bounds the shortening rounds.
+    result does not check; ``time_limit`` (s) bounds the shortening (a change tried after it
+    is refused).
     """
     _ob, og, ou = _ompl()
+    deadline = time.perf_counter() + float(time_limit)
     if space.metric.kind == "l1":  # OMPL shortens in L2; a shorter L2 path is fine under L1 too
         space = dataclasses.replace(space, metric=make_metric("l2", space.dim))
     with _OMPL_LOCK:
         ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
         # every change is checked continuously, so the result is certified as it is made
-        osp = OmplSpace(dataclasses.replace(space, continuous=True))
+        osp = OmplSpace(dataclasses.replace(space, continuous=True), deadline=deadline)
         omp_path = osp.array_to_path(path)
         simplifier = og.PathSimplifier(osp.si)
         _shorten(simplifier, omp_path, float(time_limit))

@@ -10,8 +10,10 @@ group, a time budget, a seed, the planner and its options), and the algorithm (a
 2. report an unusable start or goal as a status, naming the colliding pair;
 3. try the straight line to each goal; otherwise run the planner until it solves or the time
    budget is spent;
-4. simplify the path (OMPL's PathSimplifier: vertex reduction and shortcuts, every change
-   checked continuously) and report the length before and after;
+4. simplify the path, every change checked continuously, and report the length before and
+   after: the compiled shortcutter (:mod:`tamp.motion.compiled_shortcut`) for the compiled
+   RRT-Connect's paths, OMPL's PathSimplifier (vertex reduction and shortcuts) for the other
+   planners';
 5. certify the path continuously, replacing a stretch that fails by a detour planned with
    continuous checks.
 
@@ -35,8 +37,9 @@ from typing import Any
 import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
+from tamp.core.gc_pause import pause_gc
 from tamp.errors import InputError
-from tamp.motion import est, ompl_adapter, rrt_connect
+from tamp.motion import compiled_shortcut, est, ompl_adapter, rrt_connect
 from tamp.motion.group_space import (
     BackendResult,
     GroupSpace,
@@ -48,6 +51,7 @@ from tamp.motion.metrics import make_metric
 
 __all__ = [
     "PLANNERS",
+    "SIMPLIFIERS",
     "GroupSpace",
     "PlanResult",
     "PlanStats",
@@ -75,12 +79,19 @@ class PlanningProblem:
     :meth:`~tamp.core.collision.CollisionChecker.check_motion`); an edge that fails is replaced
     by a detour between its ends planned with continuous checks, and when that fails too the
     problem is planned again with continuous checks throughout, in the time left.
+
+    ``simplifier`` chooses how ``simplify`` shortens the path: ``"auto"`` (the default) the
+    compiled shortcutter for ``rrt_connect`` and OMPL's PathSimplifier for the other planners,
+    ``"shortcut"`` the compiled shortcutter for every planner, ``"ompl"`` OMPL's. The compiled
+    shortcutter does a fixed amount of work (see
+    :data:`tamp.motion.compiled_shortcut.SHORTCUT_DEFAULTS`); ``simplify_time`` (s) bounds
+    OMPL's. Either falls back to OMPL's where the checker has no compiled exact geometry.
     """
 
     checker: CollisionChecker
     start: np.ndarray
     goals: Sequence[np.ndarray]
-    group: str = "arm"
+    group: str | None = None  # None: the robot config's default_group
     planner: str = "rrt_connect"
     time_limit: float = 5.0
     seed: int = 0
@@ -91,6 +102,7 @@ class PlanningProblem:
     mode: str = "first"
     simplify: bool = True
     simplify_time: float = 0.25
+    simplifier: str = "auto"
     direct_connection: bool = True
     certify: bool = True
 
@@ -148,6 +160,9 @@ def _backends() -> dict[str, tuple[Backend, frozenset[str]]]:
 
 #: Planners whose backend tries the straight lines itself (``direct=``), in its compiled call
 _LINE_IN_BACKEND = frozenset({"rrt_connect"})
+
+#: How :func:`plan` may simplify a path (see :class:`PlanningProblem`).
+SIMPLIFIERS: tuple[str, ...] = ("auto", "shortcut", "ompl")
 
 #: Planner names accepted by :func:`plan`.
 PLANNERS: tuple[str, ...] = (
@@ -240,7 +255,13 @@ def _describe_invalid(checker: CollisionChecker, space: GroupSpace, q: np.ndarra
 
 def plan(problem: PlanningProblem) -> PlanResult:
     """Solve ``problem``; see the module docstring. Misuse raises InputError; outcomes are
-    statuses."""
+    statuses. Python's cyclic garbage collector is paused meanwhile (a full collection in a
+    large process took up to 120 ms, inside 10 ms plans: see tamp.core.gc_pause)."""
+    with pause_gc():
+        return _plan(problem)
+
+
+def _plan(problem: PlanningProblem) -> PlanResult:
     checker = problem.checker
     robot = checker.robot
     backends = _backends()
@@ -269,6 +290,10 @@ def plan(problem: PlanningProblem) -> PlanResult:
         raise InputError(
             f"simplify_time must be a positive number of seconds, got {problem.simplify_time!r}"
         )
+    if problem.simplifier not in SIMPLIFIERS:
+        raise InputError(
+            f"simplifier must be one of {', '.join(SIMPLIFIERS)}, got {problem.simplifier!r}"
+        )
     if (
         isinstance(problem.seed, bool)
         or not isinstance(problem.seed, int | np.integer)
@@ -277,6 +302,8 @@ def plan(problem: PlanningProblem) -> PlanResult:
         raise InputError(f"seed must be an integer >= 0, got {problem.seed!r}")
     if problem.mode not in ("first", "anytime"):
         raise InputError(f"mode must be 'first' or 'anytime', got {problem.mode!r}")
+    if problem.group is None:
+        problem = dataclasses.replace(problem, group=robot.default_group)
     indices = planning_indices(robot, problem.group)
     start = robot.check_q(problem.start, "start")
     goals = _goal_vectors(problem, robot, indices, start)
@@ -371,7 +398,8 @@ def plan(problem: PlanningProblem) -> PlanResult:
             stats(planning_time=planning_time, tree_size=attempt.tree_size),
             attempt.message,
         )
-    full = np.tile(start, (len(attempt.path), 1))
+    full = np.empty((len(attempt.path), len(start)))
+    full[:] = start
     full[:, indices] = attempt.path
     return PlanResult(
         attempt.status,
@@ -514,8 +542,10 @@ def _attempt(
 ) -> _Attempt:
     """One planning run in ``space``: the straight line, else the planner; then simplification
     and exact ends."""
+    t_entry = time.perf_counter()
     metric = space.metric
     result: BackendResult | None = None
+    rng: np.random.Generator | None = None
     own_line = problem.planner in _LINE_IN_BACKEND
     if problem.direct_connection and not own_line:
         result = straight_line(space, x_start, x_goals)
@@ -548,12 +578,33 @@ def _attempt(
         )
     path_x = np.asarray(result.path, dtype=float)
     length_before = metric.path_length(path_x)
+    shorten = problem.simplify and len(path_x) > 2 and result.status is PlanStatus.EXACT
+    compiled = shorten and _compiled_simplifier(problem, space)
+    if result.proven is not None and not compiled:
+        # the edges certification (and OMPL's simplifier) need not check again; the compiled
+        # shortcutter takes the flags themselves
+        space.record_proven(path_x, result.proven)
     t1 = time.perf_counter()
-    simplified = False
-    if problem.simplify and len(path_x) > 2 and result.status is PlanStatus.EXACT:
-        new = ompl_adapter.simplify_path(space, path_x, problem.simplify_time, problem.seed)
-        simplified = new is not path_x  # a simplified path has been checked continuously
-        path_x = new
+    simplified = certified = False
+    length_after = length_before
+    if shorten:
+        if compiled:
+            # the planner's generator goes on (after the samples the planner took: the same
+            # seed, the same draws); a second generator cost 15 us of a plan
+            if rng is None:
+                rng = np.random.Generator(np.random.PCG64(problem.seed))
+            short = compiled_shortcut.shortcut_path(space, path_x, rng, proven=result.proven)
+            simplified, certified = True, short.certified
+            path_x, length_after = short.path, short.length
+        else:
+            # within what is left of the time limit too (the call's budget bounds it all)
+            left = time_limit - (t1 - t_entry)
+            budget = min(problem.simplify_time, max(left, 1e-3))
+            new = ompl_adapter.simplify_path(space, path_x, budget, problem.seed)
+            simplified = new is not path_x  # a simplified path has been checked continuously
+            certified = simplified
+            if simplified:
+                path_x, length_after = new, metric.path_length(new)
     simplify_time = time.perf_counter() - t1
     # which goal the path ends at
     end = path_x[-1]
@@ -570,7 +621,6 @@ def _attempt(
     ends_changed = ends_changed or changed
     if not ok:
         status = PlanStatus.APPROXIMATE
-    unchanged = not simplified and not ends_changed  # (then the length is the one measured)
     return _Attempt(
         status,
         path_x,
@@ -578,7 +628,14 @@ def _attempt(
         result.tree_size,
         simplify_time,
         length_before,
-        length_before if unchanged else metric.path_length(path_x),
+        metric.path_length(path_x) if ends_changed else length_after,
         result.message,
-        certified=simplified and not ends_changed,
+        certified=certified and not ends_changed,
     )
+
+
+def _compiled_simplifier(problem: PlanningProblem, space: GroupSpace) -> bool:
+    """Whether ``problem``'s path is shortened by the compiled shortcutter (else OMPL's)."""
+    if problem.simplifier == "ompl" or not compiled_shortcut.available(space):
+        return False
+    return problem.simplifier == "shortcut" or problem.planner == "rrt_connect"

@@ -38,13 +38,14 @@ class Roadmap:
         checker: CollisionChecker,
         base: np.ndarray,
         *,
-        group: str = "arm",
+        group: str | None = None,
         resolution: float = DEFAULT_RESOLUTION,
         seed: int = 0,
         max_nearest_neighbors: int = 10,
     ) -> None:
         ob, og, ou = _ompl()
         robot = checker.robot
+        group = robot.default_group if group is None else group
         indices = planning_indices(robot, group)
         base = robot.check_q(base, "roadmap base")
         if not positive_number(resolution):

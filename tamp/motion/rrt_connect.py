@@ -4,8 +4,24 @@ Kuffner and LaValle, "RRT-Connect: an efficient approach to single-query path pl
 2000, with OMPL's ``RRTConnect`` conventions: a tree grows from the start and one from all the
 goals at once; each iteration samples a state uniformly, extends one tree towards it by at most
 ``range``, and then grows the other tree towards the new node until it reaches it or is
-trapped; the trees swap roles every iteration. A motion is added when the motion check proves
-it free; the first check of a new edge is its new end.
+trapped. A motion is added when the motion check proves it free; the first check of a new edge
+is its new end. Two changes from OMPL's, both as VAMP's RRT-Connect has them (Thomason, Kingston
+and Kavraki, "Motions in microseconds via vectorized sampling-based planning", ICRA 2024):
+
+- the smaller tree extends (OMPL swaps the trees every iteration), so neither tree outgrows the
+  other where it is boxed in;
+- dynamic domains (Yershova, Jaillet, Simeon and LaValle, "Dynamic-domain RRTs: efficient
+  exploration by controlling the sampling domain", ICRA 2005): once an extension from a node
+  fails, the node takes only samples within ``dynamic_domain`` of it, a radius that grows a
+  little after each extension from it that passes and shrinks a little after each that fails;
+  a sample outside its nearest node's domain is passed over with no check. Nodes at the wall
+  of an obstacle stop drawing the extensions into it that fail.
+
+Measured on the three MotionBenchMaker sets with three seeds per problem (900 plans), counting
+motion checks and the states they checked: the median plan checked 136 states (bookshelf), 254
+(box) and 86 (table_pick) with both, 174, 300 and 98 with the smaller tree alone, against 286,
+386 and 108 with OMPL's order; the bookshelf mean fell from 2358 states to 305, the 95th
+percentile of its time model (5 us a motion, 2.5 us a state) from 42 ms to 6 ms.
 
 Why it is written here and not taken from OMPL (whose ``RRTConnect`` stays available as
 ``ompl_rrt_connect``): through the Python bindings every edge OMPL checks is a callback from
@@ -37,7 +53,6 @@ from tamp.motion.group_space import (
     BackendResult,
     GroupSpace,
     PlanStatus,
-    edge_key,
     nearest_first,
     positive_number,
     straight_line,
@@ -48,7 +63,7 @@ __all__ = ["OPTIONS", "solve"]
 log = logging.getLogger(__name__)
 
 #: the options the planner takes
-OPTIONS = frozenset({"range"})
+OPTIONS = frozenset({"range", "dynamic_domain"})
 
 #: default range as a fraction of the space's extent (the largest distance in it). Measured on
 #: the three MotionBenchMaker sets (100 problems each, planning time without simplification),
@@ -57,6 +72,18 @@ OPTIONS = frozenset({"range"})
 #: 2.6 against 3.5); 10 % and 13 % doubled the bookshelf mean. (OMPL's RRT-Connect, whose
 #: edges each cost a callback, stays at 5 %.)
 RANGE_FRACTION = 0.08
+
+#: default dynamic-domain radius as a fraction of the space's extent (2.95 rad for the Panda):
+#: a node whose extension failed takes samples only within this of it (see the module
+#: docstring). Measured with the smaller tree extending, on the three MotionBenchMaker sets
+#: with three seeds per problem, counting motion checks and states: 4, 3 and 2 rad (0.30, 0.22,
+#: 0.15) against no domain gave bookshelf means of 350, 305 and 311 states against 669, box
+#: 288, 269 and 307 against 370; 3 rad was the best on box and close to it on bookshelf.
+DOMAIN_FRACTION = 0.22
+#: how much a node's domain shrinks after a failed extension from it (and grows after one that
+#: passes), and the least it shrinks to, as a fraction of the initial radius (Yershova et al.)
+_DOMAIN_RATE = 1e-4
+_DOMAIN_MIN = 1.0 / 3.0
 
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
 _NEED_SAMPLES, _SOLVED, _FULL, _DIRECT = 0, 1, 2, 3
@@ -104,8 +131,8 @@ def _nearest(X, n, x, weights, l1):
 
 @nb.njit(**_JIT)
 def _run(
-    samples, k0, X, parent, proven, n, step, weights, l1, base, indices, levers, resolution,
-    continuous, F, I, GF, GI, margin, counters, meet, goal_order, line_margin,
+    samples, k0, X, parent, proven, radius, n, step, domain, weights, l1, base, indices, levers,
+    resolution, continuous, F, I, GF, GI, margin, counters, meet, goal_order, line_margin,
 ):  # fmt: skip
     """Run iterations on ``samples[k0:]`` (group vectors); returns ``(code, k)``: _SOLVED with
     the meeting nodes in ``meet`` (a start-tree node and a goal-tree node at the same state),
@@ -114,8 +141,12 @@ def _run(
     _NEED_SAMPLES when every sample is used.
 
     Trees: ``X[t, :n[t]]`` nodes, ``parent[t]`` (-1 for a root), ``proven[t]`` whether the edge
-    to the parent was proven free continuously; tree 0 grows from the start, tree 1 from the
-    goals. ``counters``: the tree to extend next, motion checks and states checked so far,
+    to the parent was proven free continuously, ``radius[t]`` the node's dynamic domain (a
+    sample farther than that from its nearest node is passed over; inf until an extension from
+    the node fails, then ``domain``, and a factor ``1 +- _DOMAIN_RATE`` after each extension that
+    passes or fails, not below ``_DOMAIN_MIN`` of it; ``domain`` 0 turns this off); tree 0
+    grows from the start, tree 1 from the goals. The smaller tree extends (the start's on a
+    tie). ``counters``: unused, motion checks and states checked so far,
     the slack (the most nodes one iteration can add to a tree), and 1 to try the straight
     lines first (then reset): to the goals (tree 1's roots) in ``goal_order``, checked
     continuously with the distance ``line_margin`` (m) to spare, so that a line that passes is
@@ -168,8 +199,7 @@ def _run(
     for k in range(k0, samples.shape[0]):
         if n[0] + slack > cap or n[1] + slack > cap:
             return _FULL, k
-        cur = counters[0]
-        counters[0] = 1 - cur
+        cur = 0 if n[0] <= n[1] else 1
         for i in range(dim):
             target[i] = samples[k, i]
         g = _TRAPPED
@@ -180,6 +210,9 @@ def _run(
             while True:
                 near = _nearest(X[t], n[t], target, weights, l1)
                 d = _distance(X[t, near], target, weights, l1)
+                if phase == 0 and d > radius[t, near]:
+                    g = _TRAPPED  # outside the nearest node's domain: the next sample
+                    break
                 reach = d <= step
                 # (reaching, exactly the target: the trees then meet at one state, bit for bit)
                 for i in range(dim):
@@ -189,17 +222,43 @@ def _run(
                 for i in range(dim):
                     qa[indices[i]] = X[t, near, i]
                     qb[indices[i]] = x_new[i]
-                while True:
-                    code, _, steps = kernels.motion_compiled(
-                        qa, qb, levers, resolution, continuous, model, exact, margin, found,
-                        queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
-                    )  # fmt: skip
-                    if code != -1:
-                        break
-                    found = np.empty(2 * (steps + 1), dtype=np.bool_)
-                    queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
-                counters[1] += 1
-                counters[2] += ctrl[3]
+                # The new end alone first: the motion check begins there too, so a colliding
+                # end is the same verdict, without the motion's set-up (its travel bounds); most
+                # motions that fail, fail there (on the seven MotionBenchMaker sets: the same
+                # paths, 5-10 % less planning time, most on cage)
+                clock[0] += 1
+                status, _ = kernels.evaluate_state(
+                    qb, model, exact, True, margin, rates, False, undecided, work[0], work[1],
+                    work[2], work[3], work[4], work[5], work[6], work[7], clock[0], work[8],
+                    work[9], work[10], work[11], work[12], 0.0, work[13], work[14], work[15],
+                    qb, qb, work[17], work[18],
+                )  # fmt: skip
+                counters[2] += 1
+                if status != kernels.FREE:
+                    code = kernels.MOTION_COLLIDING
+                    counters[1] += 1
+                else:
+                    while True:
+                        code, _, steps = kernels.motion_compiled(
+                            qa, qb, levers, resolution, continuous, model, exact, margin, found,
+                            queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
+                        )  # fmt: skip
+                        if code != -1:
+                            break
+                        found = np.empty(2 * (steps + 1), dtype=np.bool_)
+                        queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
+                    counters[1] += 1
+                    counters[2] += ctrl[3]
+                if phase == 0 and domain > 0.0:
+                    r = radius[t, near]
+                    if code != kernels.MOTION_FREE:
+                        radius[t, near] = (
+                            domain
+                            if r == math.inf
+                            else max(r * (1.0 - _DOMAIN_RATE), domain * _DOMAIN_MIN)
+                        )
+                    elif r < math.inf:
+                        radius[t, near] = r * (1.0 + _DOMAIN_RATE)
                 if code != kernels.MOTION_FREE:
                     g = _TRAPPED
                     break
@@ -210,6 +269,7 @@ def _run(
                     X[t, m, i] = x_new[i]
                 parent[t, m] = near
                 proven[t, m] = ctrl[7] == 1
+                radius[t, m] = math.inf
                 n[t] = m + 1
                 added = m
                 g = _REACHED if reach else _ADVANCED
@@ -259,10 +319,14 @@ def solve(
 ) -> BackendResult:
     """Plan from ``x_start`` to any of ``x_goals`` (group vectors, all valid) within
     ``time_limit`` seconds, with samples from ``rng``. ``options``: ``range`` (the longest
-    extension, in the space's metric; default 8 % of the space's extent). ``mode`` does not
+    extension, in the space's metric; default 8 % of the space's extent) and
+    ``dynamic_domain`` (the radius, in the space's metric, of the domain a node gets when an
+    extension from it fails; default 22 % of the space's extent; 0 turns the domains off, so
+    every sample is taken). ``mode`` does not
     matter (RRT-Connect stops at its first path). ``direct=True`` first tries the straight
     lines to the goals, nearest first, checked continuously (a line that passes is the path,
-    certified)."""
+    certified). The result's ``proven`` flags say which edges a check proved free
+    continuously."""
     if not available(space):
         from tamp.motion import ompl_adapter
 
@@ -276,18 +340,23 @@ def solve(
             rng=rng, options=options, mode=mode,
         )  # fmt: skip
     metric = space.metric
-    extent = metric.distance(space.lower, space.upper)
+    extent = space.extent
     step = options.get("range", RANGE_FRACTION * extent)
     if not positive_number(step):
         raise InputError(f"planner {name!r} option range must be a finite number > 0, got {step!r}")
     step = float(step)
+    domain = options.get("dynamic_domain", DOMAIN_FRACTION * extent)
+    if domain != 0 and not positive_number(domain):
+        raise InputError(
+            f"planner {name!r} option dynamic_domain must be a finite number >= 0, got {domain!r}"
+        )
+    domain = float(domain)
     checker = space.checker
     dim = space.dim
     base = np.ascontiguousarray(space.base, dtype=float)
     indices = np.ascontiguousarray(space.indices, dtype=np.int64)
     # the lever arms for every joint value the planner can reach (prismatic joints widened)
-    q_low, q_high = space.full(space.lower), space.full(space.upper)
-    levers = checker._levers_for(q_low, q_high)  # (read-only, as every motion check takes them)
+    levers = space.levers
     margin = checker.motion_margin(space.continuous)
     # the most nodes one iteration adds to a tree: the extension, then a connection of at most
     # the space's extent in range-long steps
@@ -296,6 +365,7 @@ def solve(
     X = np.empty((2, cap, dim))
     parent = np.full((2, cap), -1, dtype=np.int64)
     proven = np.zeros((2, cap), dtype=np.bool_)
+    radius = np.full((2, cap), math.inf)
     X[0, 0] = x_start
     for k, g in enumerate(x_goals):
         X[1, k] = g
@@ -312,8 +382,8 @@ def solve(
 
     def run(samples: np.ndarray, k: int) -> tuple[int, int]:
         return _run(
-            samples, k, X, parent, proven, n, step, weights, l1, base, indices, levers,
-            float(space.resolution), bool(space.continuous), checker._F, checker._I,
+            samples, k, X, parent, proven, radius, n, step, domain, weights, l1, base, indices,
+            levers, float(space.resolution), bool(space.continuous), checker._F, checker._I,
             checker._GF, checker._GI, margin, counters, meet, goal_order, line_margin,
         )  # fmt: skip
 
@@ -324,7 +394,10 @@ def solve(
         _COMPILED.append(True)
     counters[4] = int(direct)
     deadline = time.perf_counter() + time_limit
-    batch = 32
+    # (a sample outside the domains costs no check, so a plan draws more of them than it
+    # checks: batches start at 128, where 32 took three or four calls for a median plan; the
+    # generator's stream is the same whatever the batches, so is the path)
+    batch = 128
     solved = False
     while not solved:
         samples = lower + span * rng.random((batch, dim))  # (rng.uniform: 8x slower here)
@@ -335,10 +408,10 @@ def solve(
                 solved = True
                 break
             if code == _FULL:
-                X, parent, proven = _grown(X, parent, proven)
+                X, parent, proven, radius = _grown(X, parent, proven, radius)
         if solved or time.perf_counter() > deadline:
             break
-        batch = min(2 * batch, 256)
+        batch = min(2 * batch, 512)
     checker.stats.motion_checks += int(counters[1])
     checker.stats.state_checks += int(counters[2])
     tree_size = int(n.sum())
@@ -351,8 +424,9 @@ def solve(
         )
     if code == _DIRECT:  # the straight line, checked continuously
         goal = x_goals[int(meet[1])]
-        space.proven.add(edge_key(space.full(x_start), space.full(goal)))
-        return BackendResult(PlanStatus.EXACT, [x_start.copy(), goal.copy()], 2)
+        return BackendResult(
+            PlanStatus.EXACT, np.stack([x_start, goal]), 2, proven=np.ones(1, dtype=np.bool_)
+        )
     head = _chain(parent[0].tolist(), int(meet[0]))[::-1]
     tail = _chain(parent[1].tolist(), int(meet[1]))
     # the meeting nodes are the same state: keep one, and the goal tree's edge from it (plan()
@@ -360,16 +434,10 @@ def solve(
     # parent (proven[0] of the node after it) or a tail node's (proven[1] of the node itself)
     path = np.concatenate([X[0, head], X[1, tail[1:]]])
     flags = np.concatenate([proven[0, head[1:]], proven[1, tail[:-1]]])
-    if flags.any():  # the edges certification need not check again
-        full = np.empty((len(path), len(base)))
-        full[:] = base
-        full[:, indices] = path
-        for k in np.flatnonzero(flags).tolist():
-            space.proven.add(edge_key(full[k], full[k + 1]))
-    return BackendResult(PlanStatus.EXACT, list(path), tree_size)
+    return BackendResult(PlanStatus.EXACT, path, tree_size, proven=flags)
 
 
-def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray):
+def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray, radius: np.ndarray):
     """The trees' arrays with twice the capacity."""
     cap = X.shape[1]
     X2 = np.empty((2, 2 * cap, X.shape[2]))
@@ -378,7 +446,9 @@ def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray):
     parent2[:, :cap] = parent
     proven2 = np.zeros((2, 2 * cap), dtype=np.bool_)
     proven2[:, :cap] = proven
-    return X2, parent2, proven2
+    radius2 = np.full((2, 2 * cap), math.inf)
+    radius2[:, :cap] = radius
+    return X2, parent2, proven2, radius2
 
 
 # compiled code above calls other modules' (numba's cache would keep an old copy of it)

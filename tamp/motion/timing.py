@@ -23,6 +23,17 @@ four times the output rate, both by its analytic derivatives and by finite diffe
 output samples, and time is stretched uniformly by the smallest factor that brings every check
 within the limits (stretching time by ``c`` divides velocities by ``c`` and accelerations by
 ``c²``).
+
+A sanity bound: toppra's timing is refused when it takes more than twice as long as stopping at
+every waypoint (:data:`SLOWER_THAN_STOPPING`). On some grids its reachability analysis returns
+a path velocity close to zero at one grid point (measured: a 41-waypoint pour tilt of 2.1 rad,
+timed at 194 s on a 105-point grid and at 0.85 s on 120 points); the grid is then refined once
+(twice the points), and if that does not help, the trapezoidal timing is used.
+
+``time_limit`` (s) bounds a call: a toppra attempt is not started when its predicted cost (its
+grid size and, with a checker, the spline's check, at the rates measured in this process)
+exceeds what is left, and the trapezoidal timing (cheap) is used instead. Without a time limit,
+or with time to spare, the result does not depend on it.
 """
 
 from __future__ import annotations
@@ -46,6 +57,25 @@ __all__ = ["TimingResult", "time_parameterize", "trapezoidal_trajectory"]
 log = logging.getLogger(__name__)
 
 METHODS = ("toppra", "trapezoidal")
+
+#: toppra's timing is refused when it is this many times slower than stopping at every waypoint
+#: (see the module docstring).
+SLOWER_THAN_STOPPING = 2.0
+
+
+class _Rates:
+    """What the steps of a toppra attempt cost in this process (s per grid point, s per checked
+    spline state), for :func:`time_parameterize`'s ``time_limit``: exponential averages of the
+    measured calls, starting from figures measured on this project's 2-core machine."""
+
+    toppra_per_point = 1.5e-4
+    check_per_state = 6e-5
+
+    @classmethod
+    def update(cls, name: str, seconds: float, units: int) -> None:
+        if units > 0:
+            old = getattr(cls, name)
+            setattr(cls, name, 0.7 * old + 0.3 * seconds / units)
 
 
 @dataclass(frozen=True)
@@ -181,9 +211,34 @@ def _densify(path: np.ndarray, pieces: int) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _toppra(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> tuple[Any, Any] | None:
+def _arc(path: np.ndarray) -> np.ndarray:
+    """Cumulative joint-space arc length at each waypoint (rad or m)."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+
+
+def _grid_size(path: np.ndarray) -> int:
+    """toppra's grid: at least 100 intervals, at most ~2 cm of joint-space arc each."""
+    return int(min(2000, max(100, math.ceil(_arc(path)[-1] / 0.02))))
+
+
+def _stopping_duration(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> float:
+    """The duration (s) of :func:`trapezoidal_trajectory` of ``path``, without sampling it."""
+    total = 0.0
+    for delta in np.diff(path, axis=0):
+        moving = np.abs(delta) > 0
+        if not moving.any():
+            continue
+        V = float(np.min(vmax[moving] / np.abs(delta[moving])))
+        A = float(np.min(amax[moving] / np.abs(delta[moving])))
+        total += 2.0 * math.sqrt(1.0 / A) if V * V / A >= 1.0 else 1.0 / V + V / A
+    return total
+
+
+def _toppra(
+    path: np.ndarray, vmax: np.ndarray, amax: np.ndarray, refine: int = 1
+) -> tuple[Any, Any] | None:
     """toppra's timed trajectory of the clamped cubic spline through ``path``, and the spline;
-    None when toppra fails."""
+    None when toppra fails. ``refine`` multiplies the grid's size."""
     import toppra
     import toppra.algorithm
     import toppra.constraint
@@ -192,15 +247,14 @@ def _toppra(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> tuple[Any, 
     if toppra_log.level == logging.NOTSET:  # toppra reports every call at INFO
         toppra_log.setLevel(logging.WARNING)
 
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    ss = np.concatenate([[0.0], np.cumsum(seg)])
+    t0 = time.perf_counter()
+    ss = _arc(path)
     spline = toppra.SplineInterpolator(ss, path, bc_type="clamped")
     constraints = [
         toppra.constraint.JointVelocityConstraint(vmax),
         toppra.constraint.JointAccelerationConstraint(amax),
     ]
-    # Grid: at least 100 points, at most ~2 cm of joint-space arc between them.
-    n_grid = int(min(2000, max(100, math.ceil(ss[-1] / 0.02))))
+    n_grid = _grid_size(path) * refine
     grid = np.unique(np.concatenate([np.linspace(0.0, ss[-1], n_grid + 1), ss]))
     try:
         instance = toppra.algorithm.TOPPRA(
@@ -210,9 +264,17 @@ def _toppra(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> tuple[Any, 
     except Exception as error:  # toppra raises plain exceptions on numerical trouble
         log.debug("toppra failed: %s", error)
         return None
+    finally:
+        _Rates.update("toppra_per_point", time.perf_counter() - t0, len(grid))
     if trajectory is None:
         return None
     return trajectory, spline
+
+
+def _fine_states(spline: Any) -> np.ndarray:
+    """The spline's states every 1 cm of joint-space arc, for its collision check."""
+    ss = np.asarray(spline.ss_waypoints)
+    return spline(np.linspace(0.0, ss[-1], max(2, math.ceil(ss[-1] / 0.01)) + 1))
 
 
 def _sample_stretched(trajectory, duration: float, c: float, dt: float) -> tuple[np.ndarray, ...]:
@@ -231,23 +293,40 @@ def _required_stretch(
     trajectory, duration: float, vmax: np.ndarray, amax: np.ndarray, dt: float
 ) -> float:
     """Smallest time-stretch factor that puts velocities and accelerations within the limits,
-    checked analytically at ``dt / 4`` and by finite differences of the ``dt`` samples."""
+    checked analytically at ``dt / 4`` and at the ``dt`` samples themselves (the values the
+    trajectory records: the path acceleration jumps at toppra's grid points, and a sample can
+    fall on the higher side of a jump that the finer points missed), and by finite differences
+    of the samples."""
     fine = np.linspace(0.0, duration, max(2, math.ceil(4 * duration / dt)) + 1)
     v = np.abs(np.asarray(trajectory(fine, 1))) / vmax
     a = np.abs(np.asarray(trajectory(fine, 2))) / amax
     c = max(1.0, float(v.max()), math.sqrt(float(a.max())))
-    for _ in range(3):
-        t, q, _, _ = _sample_stretched(trajectory, duration, c, dt)
-        if len(t) < 3:
-            break
-        h = np.diff(t)
-        vf = np.diff(q, axis=0) / h[:, None]
-        af = 2 * np.diff(vf, axis=0) / (h[:-1] + h[1:])[:, None]
-        ratio = max(float((np.abs(vf) / vmax).max()), math.sqrt(float((np.abs(af) / amax).max())))
+    for _ in range(5):
+        t, q, qd, qdd = _sample_stretched(trajectory, duration, c, dt)
+        ratio = max(float((np.abs(qd) / vmax).max()), math.sqrt(float((np.abs(qdd) / amax).max())))
+        if len(t) >= 3:
+            h = np.diff(t)
+            vf = np.diff(q, axis=0) / h[:, None]
+            af = 2 * np.diff(vf, axis=0) / (h[:-1] + h[1:])[:, None]
+            ratio = max(
+                ratio,
+                float((np.abs(vf) / vmax).max()),
+                math.sqrt(float((np.abs(af) / amax).max())),
+            )
         if ratio <= 1.0:
             break
         c *= ratio * (1 + 1e-9)
     return c
+
+
+def _fits(path: np.ndarray, checker: Any, deadline: float, *, refine: int = 1) -> bool:
+    """Whether a toppra attempt on ``path`` (and, with ``checker``, the spline's check) is
+    predicted to end before ``deadline`` (perf_counter time)."""
+    n_grid = _grid_size(path) * refine + len(path)
+    cost = n_grid * _Rates.toppra_per_point + 1e-3  # (+ sampling the result, about 1 ms)
+    if checker is not None:
+        cost += (math.ceil(_arc(path)[-1] / 0.01) + 1) * _Rates.check_per_state
+    return time.perf_counter() + cost <= deadline
 
 
 def time_parameterize(
@@ -264,6 +343,7 @@ def time_parameterize(
     resolution: float = DEFAULT_RESOLUTION,
     max_densify: int = 2,
     joint_names: Sequence[str] | None = None,
+    time_limit: float | None = None,
 ) -> TimingResult:
     """Time a joint path (M, nq) under velocity and acceleration limits; see the module
     docstring.
@@ -273,10 +353,20 @@ def time_parameterize(
     ``velocity_scale`` / ``acceleration_scale`` in (0, 1] to slow down. ``dt`` (s) is the
     output sample spacing. With ``checker``, the timed path is collision-checked at
     ``resolution`` (m) and a colliding spline is densified up to ``max_densify`` times before
-    falling back to ``"trapezoidal"``. Raises InputError for bad input (zero or negative
-    limits of a moving joint, a non-positive ``dt``, an unknown method).
+    falling back to ``"trapezoidal"``. ``time_limit`` (s, None: none) bounds the call: toppra
+    is not tried when its predicted cost exceeds what is left (see the module docstring).
+    Raises InputError for bad input (zero or negative limits of a moving joint, a non-positive
+    ``dt`` or ``time_limit``, an unknown method).
     """
     start = time.perf_counter()
+    if time_limit is not None and (
+        isinstance(time_limit, bool)
+        or not isinstance(time_limit, int | float | np.number)
+        or math.isnan(time_limit)
+        or time_limit <= 0
+    ):
+        raise InputError(f"time_limit must be a positive time in seconds, got {time_limit!r}")
+    deadline = math.inf if time_limit is None else start + float(time_limit)
     P = np.array(path, dtype=float)
     if P.ndim != 2 or P.shape[0] == 0 or not np.isfinite(P).all():
         raise InputError(f"path: expected a finite (M, nq) array, M >= 1, got shape {P.shape}")
@@ -322,12 +412,30 @@ def time_parameterize(
     if method == "toppra":
         candidate = P
         for densified in range(max_densify + 1):
+            if deadline != math.inf and not _fits(candidate, checker, deadline):
+                message = "no time left for toppra; used trapezoidal segments"
+                break
             made = _toppra(candidate, vmax, amax)
             if made is None:
                 message = "toppra failed; used trapezoidal segments"
                 break
             trajectory, spline = made
             duration = float(trajectory.path_interval[1])
+            stopping = _stopping_duration(candidate, vmax, amax)
+            if duration > SLOWER_THAN_STOPPING * stopping:
+                # a near-zero velocity at one grid point (see the module docstring): refine once
+                refined = None
+                if deadline == math.inf or _fits(candidate, None, deadline, refine=2):
+                    refined = _toppra(candidate, vmax, amax, refine=2)
+                if refined is not None:
+                    trajectory, spline = refined
+                    duration = float(trajectory.path_interval[1])
+                if duration > SLOWER_THAN_STOPPING * stopping:
+                    message = (
+                        f"toppra's timing ({duration:.3g} s) is slower than stopping at every "
+                        f"waypoint ({stopping:.3g} s); used trapezoidal segments"
+                    )
+                    break
             c = _required_stretch(trajectory, duration, vmax, amax, dt)
             t, q, qd, qdd = _sample_stretched(trajectory, duration, c, dt)
             q[0], q[-1] = P[0], P[-1]
@@ -335,9 +443,11 @@ def time_parameterize(
             traj = JointTrajectory(t, q, qd, qdd, names)
             if checker is None:
                 return done(traj, "toppra", c, densified, "toppra")
-            ss = np.asarray(spline.ss_waypoints)
-            fine = spline(np.linspace(0.0, ss[-1], max(2, math.ceil(ss[-1] / 0.01)) + 1))
-            if checker.check_path(fine, resolution=resolution):
+            fine = _fine_states(spline)
+            t_check = time.perf_counter()
+            free = checker.check_path(fine, resolution=resolution)
+            _Rates.update("check_per_state", time.perf_counter() - t_check, len(fine))
+            if free:
                 return done(traj, "toppra", c, densified, "toppra; spline collision-free")
             candidate = _densify(P, 4 ** (densified + 1))
             log.debug("spline collides; densifying the path (%d)", densified + 1)

@@ -514,13 +514,14 @@ def optimize_path(
     path: np.ndarray,
     checker: CollisionChecker,
     *,
-    group: str = "arm",
+    group: str | None = None,
     options: TrajOptOptions | None = None,
     **overrides,
 ) -> TrajOptResult:
     """Optimise ``path`` (M, nq) in ``checker``'s scene; see the module docstring.
 
-    ``group`` names the joints that move (others keep their values along the path);
+    ``group`` names the joints that move (others keep their values along the path; default
+    the robot config's ``default_group``);
     ``options`` (:class:`TrajOptOptions`) and keyword ``overrides`` of its fields (``margin=``,
     ``time_limit=``, ...) set how. Never raises for an outcome: a path that cannot be improved
     comes back unchanged with the reason. Raises InputError for bad input.
@@ -536,6 +537,7 @@ def optimize_path(
     P = robot.check_batch(np.asarray(path, dtype=float), "trajopt path")
     if len(P) < 2:
         raise InputError(f"trajopt path: needs at least 2 waypoints, got {len(P)}")
+    group = robot.default_group if group is None else group
     active = robot.group_indices(group)
     active = np.array([j for j in active if robot.joint_names[j] not in robot.fixed_joints])
     if len(active) == 0:

@@ -6,6 +6,7 @@ import dataclasses
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from grasping.gripper import GripperModel, load_gripper
@@ -85,3 +86,30 @@ def test_geometry_hash_changes_with_the_fingers(
     longer = load_gripper(load_robot_config(tmp_path / "jaws.yaml"), "gripper").geometry_hash
 
     assert short != longer
+
+
+def test_a_linkage_gripper_with_mimic_joints() -> None:
+    """The xArm gripper (one revolute drive joint, five <mimic> joints): its fingers are the
+    two finger links, its width is measured from their geometry and inverted monotonically,
+    and its hash differs from the Panda's."""
+    xarm = load_gripper("xarm6", "hand")
+
+    assert {("left_finger", 1), ("right_finger", -1)} == set(xarm.fingers)
+    assert xarm.linkage and len(xarm.mimic_joints) == 5
+    assert 0.085 < xarm.width_open < 0.09 and xarm.width_closed < 0.003
+    assert (0.0,) == pytest.approx(xarm.joint_values(xarm.width_open), abs=1e-6)
+    assert (0.85,) == pytest.approx(xarm.joint_values(0.0), abs=1e-6)
+    values = [xarm.joint_values(w)[0] for w in (0.02, 0.04, 0.06, 0.08)]
+    assert values == sorted(values, reverse=True)  # wider: nearer open (0)
+    assert xarm.geometry_hash != load_gripper("panda", "hand").geometry_hash
+
+
+def test_a_linkage_palm_is_checked_line_by_line() -> None:
+    """The xArm's inner knuckles reach between its fingers: a line through the middle misses
+    the knuckles and meets only the base, a line through a knuckle meets it further out."""
+    xarm = load_gripper("xarm6", "hand")
+
+    front = xarm.palm_front(np.array([0.0, 0.06]), np.array([0.0, 0.0]), 0.0)
+
+    assert np.isfinite(front).all()
+    assert front[1] > front[0] + 0.01

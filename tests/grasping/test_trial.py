@@ -124,6 +124,24 @@ def test_results_do_not_depend_on_the_number_of_workers(
     assert [c.index for c in candidates] == [r.index for r in pooled]
 
 
+def test_results_on_a_local_ray_are_those_of_one_process(
+    panda_hand: GripperModel, bottle: GraspObject
+) -> None:
+    """The trials as Ray tasks on a local Ray of 2 CPUs (tamp grasps build --ray): the same
+    results, in candidate order."""
+    pytest.importorskip("ray", reason="Ray is an optional extra: pip install 'tamp[ray]'")
+    from grasping.evaluate import TrialPool
+
+    candidates = generate_candidates(bottle, panda_hand).candidates[::12]
+    settings = TrialSettings(trials=1)
+
+    alone = evaluate_candidates(panda_hand, bottle, candidates, settings, 3, workers=1)
+    with TrialPool(2, ray="") as pool:
+        on_ray = pool.evaluate(panda_hand, bottle, candidates, settings, 3, progress=False)
+
+    assert alone == on_ray
+
+
 def test_another_simulation_in_the_process_does_not_interfere(
     panda_hand: GripperModel, bottle: GraspObject, centred_side_grasp: GraspCandidate
 ) -> None:

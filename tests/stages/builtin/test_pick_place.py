@@ -196,3 +196,38 @@ def test_an_unreachable_object_has_no_solution_and_the_ik_stage_says_why(
     assert "pick and place/pick/grasp pose IK" == why.stage
     assert all("no IK solution" in c and "out of reach" in c for c, _ in why.comments)
     assert 6 == why.num_failures  # one per grasp
+
+
+def test_pick_and_place_approach_along_the_configured_axis(tmp_path, grasp_options, helpers):
+    """Without an explicit direction, the approach moves along the end effector's
+    approach_axis from the robot config and the retreat backs out along it (they used to
+    move along the tool's z whatever the config said)."""
+    from stages import Task
+    from stages.builtin import Connect, CurrentState, Pick, Place, set_robot
+    from tamp.core.robot_config import load_robot_config
+    from tamp.core.robot_model import RobotModel
+    from tamp.core.transforms import translation
+
+    panda_yaml = load_robot_config("panda").source
+    text = panda_yaml.read_text().replace(
+        "approach_axis: [0.0, 0.0, 1.0]\n    closing_axis: [0.0, 1.0, 0.0]",
+        "approach_axis: [-1.0, 0.0, 0.0]\n    closing_axis: [0.0, 1.0, 0.0]",
+    )
+    text = text.replace(
+        "disabled_collisions_file: panda_disabled_collisions.yaml",
+        f"disabled_collisions_file: {panda_yaml.parent / 'panda_disabled_collisions.yaml'}",
+    )
+    (tmp_path / "sideways.yaml").write_text(text)
+    robot = RobotModel(load_robot_config(tmp_path / "sideways.yaml"))
+    scene = helpers.table_scene()
+    task = Task("sideways")
+    set_robot(task, robot)
+    current = CurrentState("current", helpers.ready_state(robot, scene))
+    pick = Pick(object="can", monitored=current, support="table", grasp_options=grasp_options)
+    place = Place(object="can", monitored=pick, support="table", pose=translation((0.5, 0.2, 0)))
+    task.add(current, Connect("move to pick"), pick, Connect("move to place"), place)
+
+    task.check()
+
+    assert (-1.0, 0.0, 0.0) == pick.approach.properties["direction"]
+    assert (1.0, 0.0, 0.0) == place.retreat.properties["direction"]

@@ -16,6 +16,12 @@ def panda() -> RobotModel:
     return load_robot("panda")
 
 
+@pytest.fixture(scope="session", params=["panda", "xarm6"])
+def builtin_robot(request) -> RobotModel:
+    """Every built-in robot in turn (the Panda; the xArm 6 with its mimic-joint gripper)."""
+    return load_robot(request.param)
+
+
 def cluttered_scene(seed: int = 0, count: int = 10) -> Scene:
     """``count`` boxes around the robot at 0.35-0.85 m, 0-0.9 m high, random yaw."""
     rng = np.random.default_rng(seed)

@@ -10,12 +10,13 @@ from tamp.core.robot_model import RobotModel
 from tamp.core.transforms import quat_xyzw_to_wxyz, rotation_from_quat_wxyz
 
 
-def test_link_poses_match_pybullet_at_random_states(panda: RobotModel) -> None:
-    """Every link's world pose agrees with pybullet's to 1e-6 at 200 random states."""
+def test_link_poses_match_pybullet_at_random_states(builtin_robot: RobotModel) -> None:
+    """Every link's world pose agrees with pybullet's to 1e-6 at 200 random states (mimic
+    joints at the values the model gives them)."""
     client = pb.connect(pb.DIRECT)
     try:
         body = pb.loadURDF(
-            str(panda.config.urdf),
+            str(builtin_robot.config.urdf),
             useFixedBase=True,
             physicsClientId=client,
             flags=pb.URDF_USE_INERTIA_FROM_FILE,
@@ -28,8 +29,8 @@ def test_link_poses_match_pybullet_at_random_states(panda: RobotModel) -> None:
             links[info[12].decode()] = i
         rng = np.random.default_rng(7)
         worst = 0.0
-        for q in panda.sample_q(rng, size=200):
-            for name, value in zip(panda.joint_names, q, strict=True):
+        for q in builtin_robot.sample_q(rng, size=200):
+            for name, value in zip(builtin_robot.joint_names, q, strict=True):
                 pb.resetJointState(body, joints[name], value, physicsClientId=client)
             for link, index in links.items():
                 state = pb.getLinkState(
@@ -37,19 +38,20 @@ def test_link_poses_match_pybullet_at_random_states(panda: RobotModel) -> None:
                 )
                 p_pb = np.array(state[4])
                 R_pb = rotation_from_quat_wxyz(quat_xyzw_to_wxyz(state[5]))
-                X = frame_pose(panda, q, link)
+                X = frame_pose(builtin_robot, q, link)
                 worst = max(worst, np.abs(X[:3, 3] - p_pb).max(), np.abs(X[:3, :3] - R_pb).max())
         assert worst < 1e-6
     finally:
         pb.disconnect(client)
 
 
-def test_compiled_batch_matches_pinocchio(panda: RobotModel) -> None:
+def test_compiled_batch_matches_pinocchio(builtin_robot: RobotModel) -> None:
     """The compiled batch forward kinematics equals pinocchio's for the tool frame."""
-    Q = panda.sample_q(np.random.default_rng(0), size=100)
-    batch = frame_poses_batch(panda, Q, "panda_tool")
+    tool = builtin_robot.end_effector().tool_frame.name
+    Q = builtin_robot.sample_q(np.random.default_rng(0), size=100)
+    batch = frame_poses_batch(builtin_robot, Q, tool)
     for q, X in zip(Q, batch, strict=True):
-        assert np.allclose(frame_pose(panda, q, "panda_tool"), X, atol=1e-12)
+        assert np.allclose(frame_pose(builtin_robot, q, tool), X, atol=1e-12)
 
 
 def test_tool_frame_sits_between_the_fingertips(panda: RobotModel) -> None:

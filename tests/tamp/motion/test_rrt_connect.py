@@ -206,3 +206,38 @@ def test_bad_range_is_refused(blocked) -> None:
                 checker, start, [goal], options={"range": -1.0}, direct_connection=False
             )
         )
+
+
+def test_bad_dynamic_domain_is_refused(blocked) -> None:
+    """A dynamic-domain radius that is not a length >= 0 is an input error naming the option."""
+    checker, start, goal = blocked
+    for bad in (-1.0, float("inf"), "wide"):
+        with pytest.raises(InputError, match="dynamic_domain"):
+            plan(
+                PlanningProblem(
+                    checker, start, [goal], options={"dynamic_domain": bad}, direct_connection=False
+                )
+            )
+
+
+@pytest.mark.parametrize("domain", [0.0, 0.5])
+def test_with_or_without_dynamic_domains_the_paths_are_free(domain: float, blocked) -> None:
+    """With the domains off (0: every sample taken) or small, the planner still plans around
+    the block, and its raw edges pass coal every 5 mm."""
+    checker, start, goal = blocked
+    result = plan(
+        PlanningProblem(
+            checker,
+            start,
+            [goal],
+            seed=5,
+            time_limit=20.0,
+            simplify=False,
+            certify=False,
+            options={"dynamic_domain": domain},
+            direct_connection=False,
+        )
+    )
+    assert PlanStatus.EXACT == result.status, result.message
+    assert len(result.path) > 2
+    assert _dense_exact_valid(checker, result.path)

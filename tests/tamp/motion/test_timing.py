@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -11,7 +13,14 @@ from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
 from tamp.errors import InputError
-from tamp.motion.timing import time_parameterize
+from tamp.motion.timing import (
+    SLOWER_THAN_STOPPING,
+    _stopping_duration,
+    time_parameterize,
+    trapezoidal_trajectory,
+)
+
+DATA = Path(__file__).resolve().parent / "data"
 
 #: Relative slack allowed on the limits for floating-point rounding.
 TOLERANCE = 1e-6
@@ -155,6 +164,9 @@ def test_a_single_state_has_zero_duration(panda) -> None:
         {"acceleration_scale": 1.5},
         {"dt": 0.0},
         {"method": "magic"},
+        {"time_limit": 0.0},
+        {"time_limit": -1.0},
+        {"time_limit": float("nan")},
     ],
 )
 def test_bad_limits_raise_input_error(panda, path, kwargs) -> None:
@@ -169,3 +181,57 @@ def test_zero_limit_names_the_joint(panda, path) -> None:
     limits[2] = 0.0
     with pytest.raises(InputError, match="panda_joint3"):
         time_parameterize(path, panda, velocity_limits=limits)
+
+
+def test_a_time_limit_too_short_for_toppra_uses_trapezoidal_segments(panda, path) -> None:
+    """With (almost) no time left, toppra is not tried: the exact polyline's timing, within
+    the limits, and the message says why."""
+    result = time_parameterize(path, panda, time_limit=1e-6)
+
+    assert "trapezoidal" == result.method
+    assert "no time left" in result.message
+    _assert_within_limits(result.trajectory, panda.max_velocity, panda.max_acceleration)
+
+
+def test_a_time_limit_with_time_to_spare_changes_nothing(panda, path) -> None:
+    """A generous time limit gives the same trajectory as none."""
+    free = time_parameterize(path, panda).trajectory
+    limited = time_parameterize(path, panda, time_limit=600.0).trajectory
+
+    np.testing.assert_array_equal(free.times, limited.times)
+    np.testing.assert_array_equal(free.positions, limited.positions)
+
+
+def test_the_stopping_duration_is_the_trapezoidal_one(panda, path) -> None:
+    """The duration used for the sanity bound is that of the trapezoidal timing."""
+    vmax, amax = panda.max_velocity, panda.max_acceleration
+    expected = trapezoidal_trajectory(path, vmax, amax).duration
+
+    assert abs(expected - _stopping_duration(path, vmax, amax)) < 1e-9
+
+
+def test_a_pour_tilt_toppra_once_timed_at_194_s_takes_under_a_second(panda) -> None:
+    """On toppra's default grid this captured 41-waypoint tilt (2.1 rad of joint arc) got a
+    path velocity near zero at one grid point and a 194 s timing; the timing is refused as
+    slower than stopping at every waypoint and the refined grid gives 0.8 s."""
+    tilt = np.loadtxt(DATA / "pour_tilt_path.txt")
+
+    result = time_parameterize(tilt, panda)
+    stopping = _stopping_duration(tilt, panda.max_velocity, panda.max_acceleration)
+
+    assert "toppra" == result.method
+    assert result.duration < 1.0
+    assert result.duration <= SLOWER_THAN_STOPPING * stopping
+    _assert_within_limits(result.trajectory, panda.max_velocity, panda.max_acceleration)
+
+
+def test_the_recorded_accelerations_stay_within_the_limits_at_every_sample(panda) -> None:
+    """On this captured transfer the path acceleration jumped, at one of toppra's grid points,
+    onto a sample that the finer check points missed: the trajectory recorded 2 % over joint 1's
+    limit there. Every recorded velocity and acceleration is within the limits."""
+    transfer = np.loadtxt(DATA / "transfer_path.txt")
+
+    traj = time_parameterize(transfer, panda, dt=0.02).trajectory
+
+    assert (np.abs(traj.accelerations) <= panda.max_acceleration * (1 + TOLERANCE)).all()
+    assert (np.abs(traj.velocities) <= panda.max_velocity * (1 + TOLERANCE)).all()

@@ -139,7 +139,9 @@ def test_too_close_ends_lower_the_required_clearance(panda, pillar_checker, deto
 
 
 def test_signed_distance_gradients_match_finite_differences(panda, pillar_checker) -> None:
-    """For separated pairs, ∂d/∂q from the point Jacobians matches central differences."""
+    """For separated pairs, ∂d/∂q from the point Jacobians matches central differences, for
+    the arm's joints (trajopt's variables; the fingers are one degree of freedom, so a
+    finger joint alone cannot be perturbed)."""
     model = distance_model_for(pillar_checker)
     rng = np.random.default_rng(0)
     Q = panda.sample_q(rng, group="arm", base=panda.named_pose("ready"), size=40)
@@ -151,14 +153,15 @@ def test_signed_distance_gradients_match_finite_differences(panda, pillar_checke
     errors = []
     for i in range(len(found)):
         q = Q[found.state[i]]
+        arm = panda.group_indices("arm")
         fd = np.zeros(panda.nq)
-        for j in range(panda.nq):
+        for j in arm:
             dq = np.zeros(panda.nq)
             dq[j] = eps
             up = model.pair_distance(q + dq, int(found.pair[i])).distance
             down = model.pair_distance(q - dq, int(found.pair[i])).distance
             fd[j] = (up - down) / (2 * eps)
-        errors.append(np.abs(fd - G[i]).max())
+        errors.append(np.abs(fd - G[i])[arm].max())
 
     assert len(found) >= 5
     assert np.median(errors) < 1e-6
