@@ -9,8 +9,10 @@ OMPL planners.
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,6 +29,8 @@ class Metric:
 
     kind: str
     weights: np.ndarray
+    #: all weights 1 (set by :func:`make_metric`; the L2 path length then takes a faster path)
+    unit: bool = field(default=False, compare=False)
 
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
         """Distance between two group vectors."""
@@ -42,6 +46,10 @@ class Metric:
         """Sum of the distances between consecutive rows of ``path``."""
         if len(path) < 2:
             return 0.0
+        if self.unit and self.kind == "l2":
+            # (Python floats: half the time of the numpy expression on a planner's short path)
+            rows = np.asarray(path, dtype=float).tolist()
+            return float(sum(map(math.dist, rows[:-1], rows[1:])))
         d = np.diff(np.asarray(path), axis=0) * self.weights[None, :]
         per = np.abs(d).sum(axis=1) if self.kind == "l1" else np.sqrt((d * d).sum(axis=1))
         return float(per.sum())
@@ -50,6 +58,8 @@ class Metric:
 def make_metric(kind: str, dim: int, weights: Sequence[float] | None = None) -> Metric:
     """Build a metric: ``"l2"``, ``"weighted_l2"`` (needs ``weights``) or ``"l1"`` (optional
     ``weights``). Raises InputError for an unknown kind or bad weights."""
+    if weights is None and kind in ("l2", "l1") and type(dim) is int and dim > 0:
+        return _unit_metric(kind, dim)
     if kind not in METRICS:
         raise InputError(f"unknown distance metric {kind!r}; expected one of {', '.join(METRICS)}")
     if weights is None:
@@ -65,4 +75,12 @@ def make_metric(kind: str, dim: int, weights: Sequence[float] | None = None) -> 
         if not np.isfinite(w).all() or (w <= 0).any():
             raise InputError(f"metric weights must be positive and finite, got {w.tolist()}")
     w.setflags(write=False)
-    return Metric(kind, w)
+    return Metric(kind, w, unit=weights is None)
+
+
+@functools.lru_cache(maxsize=64)
+def _unit_metric(kind: str, dim: int) -> Metric:
+    """The metric of ``kind`` with unit weights (a value: shared, its weights read-only)."""
+    w = np.ones(dim)
+    w.setflags(write=False)
+    return Metric(kind, w, unit=True)

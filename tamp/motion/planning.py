@@ -220,18 +220,18 @@ def _goal_vectors(problem: PlanningProblem, robot, indices: np.ndarray, start: n
                 f"goal {k}: expected a joint vector of numbers, got {goal!r:.80}"
             ) from None
         if g.shape == (len(indices),) and len(indices) != robot.nq:
+            if not np.isfinite(g).all():
+                raise InputError(f"goal {k} has non-finite values")
             q = start.copy()
             q[indices] = g
         else:
-            q = robot.check_q(g, f"goal {k}")
+            q = robot.check_q(g, f"goal {k}")  # (finite values, or an error naming the joint)
             moved = [robot.joint_names[i] for i in held if abs(q[i] - start[i]) > 1e-9]
             if moved:
                 raise InputError(
                     f"goal {k} changes joint(s) {', '.join(moved)}, which are not in group "
                     f"{problem.group!r}; the group cannot reach it"
                 )
-        if not np.isfinite(q).all():
-            raise InputError(f"goal {k} has non-finite values")
         goals.append(q)
     if not goals:
         raise InputError("a planning problem needs at least one goal")
