@@ -138,7 +138,7 @@ def plan_job(job: Job) -> JobResult:
             document = run.write(Path(folder) / "solution.json").read_text(encoding="utf-8")
     except (TampError, SymbolicError) as error:
         return JobResult(status="error", message=str(error), **base)
-    planning = sum(float(r.get("planning_s", 0.0)) for r in run.rounds)
+    planning = run.planning_s
     setup = sum(float(v) for v in run.setup.values())
     costs = run.result.costs
     return JobResult(

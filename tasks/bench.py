@@ -64,10 +64,8 @@ def _stage_times(run: Any) -> dict[str, float]:
 
 
 def planning_s(run: Any) -> float:
-    """Seconds of planning a pipeline run took: every feedback round's ``Task.plan`` and the
-    symbolic searches (setup, which is outside every budget, not counted)."""
-    stages_s = sum(float(r.get("planning_s", 0.0)) for r in run.rounds)
-    return stages_s + float(run.setup.get("symbolic_s", 0.0))
+    """Seconds of planning a pipeline run took (:attr:`PipelineResult.planning_s`)."""
+    return float(run.planning_s)
 
 
 def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:

@@ -161,6 +161,13 @@ class PipelineResult:
     def solutions(self) -> tuple[Any, ...]:
         return tuple(self.result.solutions)
 
+    @property
+    def planning_s(self) -> float:
+        """Seconds of planning: every feedback round's ``Task.plan`` and the symbolic searches
+        (setup, outside every budget, not counted)."""
+        stages_s = sum(float(r.get("planning_s", 0.0)) for r in self.rounds)
+        return stages_s + float(self.setup.get("symbolic_s", 0.0))
+
     def action_of(self, stage: Any) -> ActionRecord | None:
         """The action whose container holds ``stage`` (None for the start)."""
         s = stage

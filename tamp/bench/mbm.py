@@ -265,35 +265,26 @@ def main(argv: list[str]) -> int:
     )
     parser.add_argument("--workers", type=int, default=2, help="Ray workers (with --ray)")
     args = parser.parse_args(argv)
+    options = {
+        "data": args.data,
+        "sets": args.sets.split(",") if args.sets else None,
+        "planner": args.planner,
+        "time_limit": args.time_limit,
+        "limit": args.limit,
+        "seed": args.seed,
+        "simplifier": args.simplifier,
+    }
     if args.ray is not None:
         if args.workers < 1:
             parser.error(f"--workers must be at least 1, got {args.workers}")
         from tamp.bench.mbm_ray import run_ray
 
-        figures = run_ray(
-            data=args.data,
-            sets=args.sets.split(",") if args.sets else None,
-            planner=args.planner,
-            time_limit=args.time_limit,
-            limit=args.limit,
-            seed=args.seed,
-            workers=args.workers,
-            address=args.ray or None,
-        )
+        figures = run_ray(**options, workers=args.workers, address=args.ray or None)
         print(", ".join(f"{k}={v}" for k, v in figures.items()))
         if args.json:
             print(json.dumps(figures))
         return 0 if figures["same_verdicts"] else 1
-    figures = run(
-        data=args.data,
-        sets=args.sets.split(",") if args.sets else None,
-        planner=args.planner,
-        time_limit=args.time_limit,
-        limit=args.limit,
-        seed=args.seed,
-        progress=sys.stderr.isatty(),
-        simplifier=args.simplifier,
-    )
+    figures = run(**options, progress=sys.stderr.isatty())
     if args.json:
         print(json.dumps(figures))
     else:

@@ -44,8 +44,8 @@ def _verdict(row: dict[str, Any]) -> tuple[bool, bool]:
 class _Worker:
     """A Ray actor that plans problems (see :func:`tamp.bench.mbm.run_problem`)."""
 
-    def __init__(self, planner: str, time_limit: float, seed: int) -> None:
-        self.options = {"planner": planner, "time_limit": time_limit, "seed": seed}
+    def __init__(self, options: dict[str, Any]) -> None:
+        self.options = dict(options)  # run_problem's planner, time_limit, seed, simplifier
 
     def warm_up(self, problem: MBMProblem) -> bool:
         from tamp.bench.mbm import run_problem
@@ -67,6 +67,7 @@ def run_ray(
     time_limit: float = 10.0,
     limit: int | None = None,
     seed: int = 0,
+    simplifier: str = "auto",
     workers: int = 2,
     address: str | None = None,
 ) -> dict[str, Any]:
@@ -81,7 +82,12 @@ def run_ray(
     problems = [p for ps in problem_sets.values() for p in (ps[:limit] if limit else ps)]
     if not problems:
         raise InputError("no MotionBenchMaker problems found")
-    options = {"planner": planner, "time_limit": time_limit, "seed": seed}
+    options = {
+        "planner": planner,
+        "time_limit": time_limit,
+        "seed": seed,
+        "simplifier": simplifier,
+    }
 
     # the baseline: one process, warmed up first
     run_problem(problems[0], validate=False, direct_connection=False, **options)
@@ -97,7 +103,7 @@ def run_ray(
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
     try:
         actor = ray.remote(num_cpus=1)(_Worker)
-        pool = [actor.remote(planner, time_limit, seed) for _ in range(workers)]
+        pool = [actor.remote(options) for _ in range(workers)]
         ray.get([w.warm_up.remote(problems[0]) for w in pool])
         chunks = [problems[i : i + CHUNK] for i in range(0, len(problems), CHUNK)]
         t0 = time.perf_counter()
