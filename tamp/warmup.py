@@ -1,10 +1,10 @@
 """One-time work done before any planning budget starts: compiling (or loading) the numba
-kernels, building the robot's sphere model, importing toppra.
+kernels, building the robot's sphere model.
 
 A planning budget (``timeout``, ``time_limit``) measures planning only. On a fresh machine the
 first call of each compiled kernel compiles it (70-150 s in all on two cores, cached on disk by
 numba afterwards), the first collision checker of a robot builds its sphere model (about 3 s)
-and the first time parameterisation imports toppra (about 2 s, matplotlib included). Charged
+and the first time parameterisation compiles its reachability kernel. Charged
 to a budget, that made a cold run find nothing where a warm one succeeds. :func:`warm_up` does
 all of it once per process for a robot, on a small problem that runs every kernel the planners
 use (single, batch, discrete and continuous motion checks, IK, RRT-Connect and its compiled
@@ -127,6 +127,8 @@ def _exercise(robot) -> None:
             plan(PlanningProblem(checker, q0, [far], group=group, seed=0, time_limit=30.0))
         path = result.path if result else np.stack([q0, q1])
         _shortcut(checker, group, q0)
+        if len(path) < 3:  # two waypoints are timed without the reachability kernel
+            path = np.stack([q0, 0.5 * (q0 + q1), q1])
         time_parameterize(path, robot)
         cartesian_relative(robot, checker, q0, direction=(0.0, 0.0, -1.0), distance=0.03)
         held = RobotState(scene, q0, robot.joint_names)

@@ -137,8 +137,13 @@ class WorldObject:
         object.__setattr__(self, "properties", MappingProxyType(dict(self.properties)))
 
     def key(self) -> tuple:
-        """What matters for collision checking: name, shape and pose."""
-        return (self.name, _shape_key(self.shape), _pose_key(self.X_WO))
+        """What matters for collision checking: name, shape and pose (computed once: the
+        object is frozen)."""
+        made = self.__dict__.get("_key")
+        if made is None:
+            made = (self.name, _shape_key(self.shape), _pose_key(self.X_WO))
+            object.__setattr__(self, "_key", made)
+        return made
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (for the solution file and the viewer)."""
@@ -209,14 +214,18 @@ class AttachedObject:
         return self.source.shape
 
     def key(self) -> tuple:
-        """What matters for collision checking."""
-        return (
-            self.name,
-            _shape_key(self.shape),
-            self.link,
-            _pose_key(self.X_LO),
-            self.touch_links,
-        )
+        """What matters for collision checking (computed once: the object is frozen)."""
+        made = self.__dict__.get("_key")
+        if made is None:
+            made = (
+                self.name,
+                _shape_key(self.shape),
+                self.link,
+                _pose_key(self.X_LO),
+                self.touch_links,
+            )
+            object.__setattr__(self, "_key", made)
+        return made
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (for the solution file and the viewer)."""

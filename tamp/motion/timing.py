@@ -9,11 +9,17 @@ by default, scaled by ``velocity_scale`` and ``acceleration_scale``). Two method
 - ``"toppra"`` (default): the waypoints are joined by a cubic spline in the path's joint-space
   arc length and timed optimally along it by reachability analysis (Pham & Pham, "A New
   Approach to Time-Optimal Path Parameterization Based on Reachability Analysis", IEEE T-RO
-  2018; the ``toppra`` package), with piecewise-constant path acceleration between grid
-  points. The spline passes through every waypoint but may bulge between them, so with a
-  ``checker`` the spline is collision-checked, and if it collides the path is densified (the
-  spline then hugs the polyline) and tried again, and finally the method falls back to
-  ``"trapezoidal"``.
+  2018), with piecewise-constant path acceleration between grid points. The analysis is
+  compiled (:mod:`tamp.motion.topp_kernels`): the same programmes as the ``toppra`` package,
+  whose durations it matches to 1e-4 on random Panda paths, at ~1 ms a call instead of the
+  package's 10-15 ms (measured here: 231 Cartesian paths of hanoi3 took 2.35 s with the
+  package, 1.05 s in all now, the rest being sampling and checks). The spline passes through
+  every waypoint but may bulge between them, so with a ``checker`` the spline is
+  collision-checked, and if it collides the path is densified (the spline then hugs the
+  polyline) and tried again, and finally the method falls back to ``"trapezoidal"``.
+  A path of one straight segment (two waypoints, a gripper's move, a straight joint motion)
+  is timed by its trapezoidal profile, which is the time-optimal timing of a straight line
+  (the clamped spline's timing was 4-5 % slower on 30 random Panda segments).
 - ``"trapezoidal"``: the exact polyline, each segment a rest-to-rest trapezoidal (or
   triangular) velocity profile, time-optimal for that segment; the robot stops at every
   waypoint. Slow for many waypoints, but always valid where the path is.
@@ -68,7 +74,7 @@ class _Rates:
     spline state), for :func:`time_parameterize`'s ``time_limit``: exponential averages of the
     measured calls, starting from figures measured on this project's 2-core machine."""
 
-    toppra_per_point = 1.5e-4
+    toppra_per_point = 2e-5
     check_per_state = 6e-5
 
     @classmethod
@@ -234,46 +240,72 @@ def _stopping_duration(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> 
     return total
 
 
+class _TimedSpline:
+    """A spline path ``q(s)`` timed by a reachability profile: constant path acceleration
+    ``u_i`` between grid points ``s_i``, where the squared path speed is ``x_i`` (the
+    parameterisation toppra calls ``ParametrizeConstAccel``). ``self(t, order)`` gives the
+    positions (order 0), velocities (1) or accelerations (2) at times ``t`` (s)."""
+
+    def __init__(self, spline: Any, ss: np.ndarray, x: np.ndarray, u: np.ndarray) -> None:
+        self.spline = spline
+        self.ss = ss
+        self.sd = np.sqrt(np.maximum(x, 0.0))
+        self.u = u
+        with np.errstate(divide="ignore"):  # a stop inside the path: infinite duration
+            dts = 2.0 * np.diff(ss) / (self.sd[:-1] + self.sd[1:])
+        self.t = np.concatenate([[0.0], np.cumsum(dts)])
+        self.duration = float(self.t[-1])
+
+    def __call__(self, times: np.ndarray, order: int = 0) -> np.ndarray:
+        tau = np.clip(np.asarray(times, dtype=float), 0.0, self.duration)
+        i = np.clip(np.searchsorted(self.t, tau, side="right") - 1, 0, len(self.u) - 1)
+        h = tau - self.t[i]
+        s = np.clip(
+            self.ss[i] + self.sd[i] * h + 0.5 * self.u[i] * h * h, self.ss[i], self.ss[i + 1]
+        )
+        if order == 0:
+            return self.spline(s)
+        sdot = np.maximum(self.sd[i] + self.u[i] * h, 0.0)[:, None]
+        if order == 1:
+            return self.spline(s, 1) * sdot
+        return self.spline(s, 2) * sdot**2 + self.spline(s, 1) * self.u[i][:, None]
+
+
 def _toppra(
     path: np.ndarray, vmax: np.ndarray, amax: np.ndarray, refine: int = 1
-) -> tuple[Any, Any] | None:
-    """toppra's timed trajectory of the clamped cubic spline through ``path``, and the spline;
-    None when toppra fails. ``refine`` multiplies the grid's size."""
-    import toppra
-    import toppra.algorithm
-    import toppra.constraint
+) -> tuple[_TimedSpline, Any] | None:
+    """The time-optimal timing (TOPP-RA, compiled: :mod:`tamp.motion.topp_kernels`) of the
+    clamped cubic spline through ``path`` in its joint-space arc length, and the spline; None
+    when the limits cannot be met on the grid. ``refine`` multiplies the grid's size."""
+    from scipy.interpolate import CubicSpline
 
-    toppra_log = logging.getLogger("toppra")
-    if toppra_log.level == logging.NOTSET:  # toppra reports every call at INFO
-        toppra_log.setLevel(logging.WARNING)
+    from tamp.motion.topp_kernels import reachability_profile
 
     t0 = time.perf_counter()
     ss = _arc(path)
-    spline = toppra.SplineInterpolator(ss, path, bc_type="clamped")
-    constraints = [
-        toppra.constraint.JointVelocityConstraint(vmax),
-        toppra.constraint.JointAccelerationConstraint(amax),
-    ]
+    spline = CubicSpline(ss, path, bc_type="clamped")
     n_grid = _grid_size(path) * refine
     grid = np.unique(np.concatenate([np.linspace(0.0, ss[-1], n_grid + 1), ss]))
+    moving = np.ptp(path, axis=0) > 0  # a still joint's spline is constant: no constraint
     try:
-        instance = toppra.algorithm.TOPPRA(
-            constraints, spline, gridpoints=grid, parametrizer="ParametrizeConstAccel"
+        x, u, ok = reachability_profile(
+            grid,
+            np.ascontiguousarray(spline(grid, 1)[:, moving]),
+            np.ascontiguousarray(spline(grid, 2)[:, moving]),
+            np.ascontiguousarray(vmax[moving], dtype=float),
+            np.ascontiguousarray(amax[moving], dtype=float),
         )
-        trajectory = instance.compute_trajectory(0.0, 0.0)
-    except Exception as error:  # toppra raises plain exceptions on numerical trouble
-        log.debug("toppra failed: %s", error)
-        return None
     finally:
         _Rates.update("toppra_per_point", time.perf_counter() - t0, len(grid))
-    if trajectory is None:
+    if not ok or not np.isfinite(x).all():
+        log.debug("the reachability analysis found no profile on %d grid points", len(grid))
         return None
-    return trajectory, spline
+    return _TimedSpline(spline, grid, x, u), spline
 
 
 def _fine_states(spline: Any) -> np.ndarray:
     """The spline's states every 1 cm of joint-space arc, for its collision check."""
-    ss = np.asarray(spline.ss_waypoints)
+    ss = np.asarray(spline.x)
     return spline(np.linspace(0.0, ss[-1], max(2, math.ceil(ss[-1] / 0.01)) + 1))
 
 
@@ -409,6 +441,11 @@ def time_parameterize(
     if len(P) == 1:
         traj = JointTrajectory(np.zeros(1), P, np.zeros_like(P), np.zeros_like(P), names)
         return done(traj, method, 1.0, 0, "a single state: zero duration")
+    if method == "toppra" and len(P) == 2:
+        # one straight segment: the rest-to-rest trapezoidal profile is the time-optimal
+        # timing of it (bang-coast-bang at the path's limits), exactly on the checked line
+        traj = trapezoidal_trajectory(P, vmax, amax, dt=dt, joint_names=names)
+        return done(traj, "trapezoidal", 1.0, 0, "one straight segment: time-optimal profile")
     if method == "toppra":
         candidate = P
         for densified in range(max_densify + 1):
@@ -420,7 +457,7 @@ def time_parameterize(
                 message = "toppra failed; used trapezoidal segments"
                 break
             trajectory, spline = made
-            duration = float(trajectory.path_interval[1])
+            duration = trajectory.duration
             stopping = _stopping_duration(candidate, vmax, amax)
             if duration > SLOWER_THAN_STOPPING * stopping:
                 # a near-zero velocity at one grid point (see the module docstring): refine once
@@ -429,7 +466,7 @@ def time_parameterize(
                     refined = _toppra(candidate, vmax, amax, refine=2)
                 if refined is not None:
                     trajectory, spline = refined
-                    duration = float(trajectory.path_interval[1])
+                    duration = trajectory.duration
                 if duration > SLOWER_THAN_STOPPING * stopping:
                     message = (
                         f"toppra's timing ({duration:.3g} s) is slower than stopping at every "

@@ -235,3 +235,61 @@ def test_the_recorded_accelerations_stay_within_the_limits_at_every_sample(panda
 
     assert (np.abs(traj.accelerations) <= panda.max_acceleration * (1 + TOLERANCE)).all()
     assert (np.abs(traj.velocities) <= panda.max_velocity * (1 + TOLERANCE)).all()
+
+
+def _package_duration(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> float:
+    """The duration the ``toppra`` package gives the same spline on the same grid, after the
+    same stretch to the limits: the reference of the compiled analysis."""
+    import toppra
+    import toppra.algorithm
+    import toppra.constraint
+
+    from tamp.motion.timing import _arc, _grid_size, _required_stretch
+
+    ss = _arc(path)
+    spline = toppra.SplineInterpolator(ss, path, bc_type="clamped")
+    grid = np.unique(np.concatenate([np.linspace(0, ss[-1], _grid_size(path) + 1), ss]))
+    constraints = [
+        toppra.constraint.JointVelocityConstraint(vmax),
+        toppra.constraint.JointAccelerationConstraint(amax),
+    ]
+    instance = toppra.algorithm.TOPPRA(
+        constraints, spline, gridpoints=grid, parametrizer="ParametrizeConstAccel"
+    )
+    trajectory = instance.compute_trajectory(0.0, 0.0)
+    duration = float(trajectory.path_interval[1])
+    return duration * _required_stretch(trajectory, duration, vmax, amax, 0.01)
+
+
+def test_the_compiled_analysis_matches_the_toppra_package(panda) -> None:
+    """On 12 random arm paths of 3-14 waypoints the compiled reachability analysis gives the
+    package's durations (to 0.1 %), within the limits at every sample."""
+    rng = np.random.default_rng(1)
+    vmax, amax = panda.max_velocity, panda.max_acceleration
+    for _ in range(12):
+        steps = rng.normal(0.0, 0.15, (int(rng.integers(3, 15)), panda.nq))
+        steps[:, 7:] = 0.0
+        start = rng.uniform(panda.lower, panda.upper)
+        path = np.clip(start + np.cumsum(steps, axis=0), panda.lower, panda.upper)
+        result = time_parameterize(path, panda)
+        assert "toppra" == result.method
+        reference = _package_duration(panda.check_batch(path, "path"), vmax, amax)
+        assert abs(result.trajectory.duration - reference) <= 1e-3 * reference + 0.011
+        _assert_within_limits(result.trajectory, vmax, amax)
+
+
+def test_one_straight_segment_gets_the_time_optimal_trapezoid(panda) -> None:
+    """Two waypoints: the trapezoidal profile, exactly on the line, no slower than the
+    spline's timing."""
+    q0 = panda.named_pose("ready")
+    q1 = q0.copy()
+    q1[:7] += np.array([0.4, -0.3, 0.2, 0.5, -0.1, 0.3, 0.6])
+    path = np.stack([q0, q1])
+    result = time_parameterize(path, panda)
+    assert "trapezoidal" == result.method
+    traj = result.trajectory
+    along = (traj.positions - q0) @ (q1 - q0) / np.dot(q1 - q0, q1 - q0)
+    assert np.allclose(traj.positions, q0 + along[:, None] * (q1 - q0), atol=1e-12)
+    _assert_within_limits(traj, panda.max_velocity, panda.max_acceleration)
+    dense = np.linspace(q0, q1, 12)  # the same line as 11 segments: the spline's timing
+    assert traj.duration <= time_parameterize(dense, panda).trajectory.duration + 1e-9
