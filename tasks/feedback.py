@@ -21,6 +21,15 @@ Where an object stands when the action runs is read from the plan: its last plac
 before the action, else the start state. Each finding carries its reason in words, for the
 record and the explanation. Failure comments name colliding pairs as ``a - b`` (``all 2 IK
 solution(s) in collision: panda_link5 - box``); that is what is read here.
+
+A round need not explore its whole stage tree to learn this. :class:`RoundWatch`, called after
+every planning step, ends a round early when its first unsolved action has failed
+``threshold`` times after the action before it found ``inputs`` solutions, and those failures
+already show a movable object in the way (a new ``obstructs``, ``obstructs-from`` or
+``occupies`` fact): more of the round would try every remaining combination against the same
+object (sort_bottles' first round ran into the blue bottle 288 times). Other reasons (out of
+reach, no free place pose) can be bad luck of the first grasps, and a ``cannot-place`` or
+``blocked`` fact can make the goal unreachable, so they wait for the round to end.
 """
 
 from __future__ import annotations
@@ -30,7 +39,7 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Finding", "diagnose", "where_stands"]
+__all__ = ["Finding", "RoundWatch", "diagnose", "where_stands"]
 
 _PAIR = re.compile(r"([A-Za-z0-9_\-]+) - ([A-Za-z0-9_\-]+)")
 
@@ -140,3 +149,78 @@ def diagnose(run: Any) -> list[Finding]:
             why = f"{sum(named.values())} place pose(s) collide with {', '.join(sorted(named))}"
         return [Finding(f"(cannot-place {obj} {where})", f"{action.label}: {why}")]
     return []
+
+
+#: the facts a round may be ended early for (a movable object in the way: moving it is a plan)
+_EARLY = ("(obstructs ", "(obstructs-from ", "(occupies ")
+
+
+@dataclass
+class _Partial:
+    """What :func:`diagnose` reads of a run: the spec, the symbolic result, the actions."""
+
+    spec: Any
+    symbolic: Any
+    actions: tuple[Any, ...]
+
+
+class RoundWatch:
+    """A step listener (:meth:`stages.Task.add_step_listener`) that ends a feedback round
+    early (see the module docstring): when the first action without a solution has ``inputs``
+    solutions of the action before it to start from and ``threshold`` failures in its stages,
+    its failures are diagnosed, and if they show a movable object in the way that ``learned``
+    does not hold yet, the task is preempted and :attr:`finding` says why. The failures are
+    diagnosed again each time their count doubles. Counts of steps and failures only: the
+    same seed ends the same round at the same step."""
+
+    def __init__(
+        self,
+        spec: Any,
+        symbolic: Any,
+        actions: tuple[Any, ...],
+        learned: tuple[str, ...] | list[str],
+        *,
+        threshold: int = 32,
+        inputs: int = 2,
+    ) -> None:
+        self.run = _Partial(spec, symbolic, tuple(actions))
+        self.learned = set(learned)
+        self.threshold = threshold
+        self.inputs = inputs
+        self._next: dict[int, int] = {}
+        #: the finding the round was ended for, and the action and its failure count then
+        self.finding: Finding | None = None
+        self.action: Any = None
+        self.failures = 0
+
+    def __call__(self, task: Any) -> None:
+        if self.finding is not None:
+            return
+        before = None
+        for action in self.run.actions:
+            if not action.stage.solutions:
+                break
+            before = action
+        else:
+            return
+        if before is not None and len(before.stage.solutions) < self.inputs:
+            return
+        count = sum(len(s.failures) for s in action.stage.walk())
+        if count < self._next.get(action.index, self.threshold):
+            return
+        self._next[action.index] = 2 * count
+        for finding in diagnose(self.run):
+            if finding.fact not in self.learned and finding.fact.startswith(_EARLY):
+                self.finding, self.action, self.failures = finding, action, count
+                task.preempt()
+                return
+
+    @property
+    def note(self) -> str:
+        """Why the round was ended early, in words ("" when it was not)."""
+        if self.finding is None:
+            return ""
+        return (
+            f"ended early after {self.failures} failures of action {self.action.index} "
+            f"{self.action.label}: {self.finding.reason}"
+        )

@@ -1006,7 +1006,7 @@ def run_pipeline(
         setup["grasps_s"] = setup.get("grasps_s", 0.0) + time.perf_counter() - t
         return {k: grasps[k] for k in picked}
 
-    from tasks.feedback import diagnose
+    from tasks.feedback import RoundWatch, diagnose
 
     rounds: list[dict[str, Any]] = []
     learned: list[str] = []
@@ -1017,6 +1017,12 @@ def run_pipeline(
         task, all_actions, start = build_task(spec, plans, grasps_for(plans))
         if on_task is not None:
             on_task(task, start)
+        watch = None
+        one_plan = len({a.branch for a in all_actions}) <= 1
+        early = planning["feedback_early"]
+        if early and symbolic is not None and one_plan and len(rounds) + 1 < max_rounds:
+            watch = RoundWatch(spec, symbolic, all_actions, learned, threshold=early)
+            task.add_step_listener(watch)
         result = task.plan(solutions, timeout=max(timeout - spent, 0.0), seed=seed)
         actions = _solved_branch(all_actions, result)
         spent += result.elapsed
@@ -1046,9 +1052,12 @@ def run_pipeline(
             "plan": [a.label for a in actions],
             "solutions": len(result.solutions),
             "planning_s": result.elapsed,
+            "failures": sum(len(s.failures) for s in task.walk()),
         }
         if len(run.branches()) > 1:
             entry["alternatives"] = [[a.label for a in b] for b in run.branches()]
+        if watch is not None and watch.finding is not None and not result:
+            entry["ended_early"] = watch.note
         rounds.append(entry)
         if result or symbolic is None or len(rounds) >= max_rounds or spent >= timeout:
             entry["outcome"] = "solved" if result else run.explanation()

@@ -52,11 +52,16 @@ def format_summary(run: Any) -> str:
         if not run.actions:
             lines.append("  (empty: the goal holds at the start)")
         lines.append(f"  ({run.symbolic.algorithm}, {run.symbolic.seconds * 1000:.1f} ms)")
-    if len(run.rounds) > 1:
+    if len(run.rounds) > 1 or any("alternatives" in e for e in run.rounds):
         lines.append("symbolic plans tried:")
         for i, entry in enumerate(run.rounds, start=1):
             outcome = "solved" if entry.get("outcome") == "solved" else "failed"
-            lines.append(f"  {i}. {', '.join(entry['plan']) or '(empty)'}: {outcome}")
+            if entry.get("ended_early"):
+                outcome += f" ({entry['ended_early'].split(':')[0]})"
+            seconds = f"{entry.get('planning_s', 0.0):.2f} s"
+            lines.append(f"  {i}. {', '.join(entry['plan']) or '(empty)'}: {outcome}, {seconds}")
+            for branch in entry.get("alternatives", ()):
+                lines.append(f"     alternative: {', '.join(branch) or '(empty)'}")
             for fact, reason in zip(
                 entry.get("facts_added", ()), entry.get("reasons", ()), strict=False
             ):

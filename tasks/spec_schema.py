@@ -407,6 +407,13 @@ _PLANNING = Fields(
             "blocked, cannot-place) and the goal is planned again",
             default=5,
         ),
+        "feedback_early": Field(
+            Integer(minimum=0),
+            "failures of a plan's first unsolved action after which the plan is given up when "
+            "they show a movable object in the way (obstructs, occupies: a plan that moves it "
+            "is tried next); 0: every plan explores its whole stage tree",
+            default=32,
+        ),
         "seed": Field(
             Integer(minimum=0),
             "random seed: the same spec and seed give the same solutions",

@@ -47,6 +47,9 @@ def test_sort_bottles_learns_that_the_red_region_is_occupied(tmp_path, helpers, 
     assert 2 == len(run.rounds)
     assert ["(occupies blue_bottle red_region)"] == run.rounds[0]["facts_added"]
     assert "blue_bottle" in run.rounds[0]["reasons"][0]
+    # the first round ends once its failures show the blue bottle in the way
+    assert "ended early after" in run.rounds[0]["ended_early"]
+    assert "blue_bottle" in run.rounds[0]["ended_early"]
     labels = [a.label for a in run.actions]
     assert labels.index("pick(blue_bottle, red_region)") < labels.index(
         "place(red_bottle, red_region)"
@@ -120,6 +123,29 @@ def test_wash_and_store_decomposes_with_the_htn_methods(tmp_path, helpers, grasp
     assert _valid(run)
     assert _final(run).holds("on", "cup", "cupboard")
     assert check_solution_file(path)
+
+
+def test_without_early_feedback_the_first_round_explores_its_whole_tree(
+    tmp_path, helpers, grasp_db
+):
+    """planning.feedback_early: 0 lets sort_bottles' first round try every combination: it
+    learns the same fact from more failures than the early round needed."""
+    planning = helpers.read(helpers.SPECS / "sort_bottles.yaml")["planning"]
+    early = run_pipeline(
+        load_task_spec(helpers.spec_copy(tmp_path, "sort_bottles", grasp_db=grasp_db)),
+        solutions=1,
+        timeout=SAFETY_S,
+        seed=0,
+    )
+    planning["feedback_early"] = 0
+    planning["grasp_database"] = str(grasp_db)
+    spec_path = helpers.spec_copy(tmp_path, "sort_bottles", grasp_db=grasp_db, planning=planning)
+    full = run_pipeline(load_task_spec(spec_path), solutions=1, timeout=SAFETY_S, seed=0)
+
+    assert early.result and full.result
+    assert "ended_early" not in full.rounds[0]
+    assert early.rounds[0]["facts_added"] == full.rounds[0]["facts_added"]
+    assert early.rounds[0]["failures"] < full.rounds[0]["failures"]
 
 
 def test_top_k_alternatives_solve_sort_bottles_in_one_round(tmp_path, helpers, grasp_db):
