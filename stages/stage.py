@@ -45,7 +45,9 @@ from stages.interface import (
 )
 from stages.properties import PropertyMap
 from stages.solution import Solution, SubTrajectory
+from stages.stage_jobs import job_identity
 from stages.step_costs import WINDOW, step_costs
+from stages.worker_pool import MotionJob, run_motion_job
 from tamp.errors import InputError, InternalError
 
 __all__ = ["InitProblem", "Stage", "StageTreeError", "StopReason"]
@@ -140,6 +142,8 @@ class _TaskLike(Protocol):
     _preempt_requested: bool
     _deadline: float
     _seed: int
+    #: the run's worker pool side (stages.stage_jobs.StageJobs), None without workers
+    _jobs: Any
     #: every solution and failure of the run, in order of creation (``id`` = position + 1)
     _all: list[Solution]
 
@@ -241,6 +245,9 @@ class Stage:
     #: whether this stage computes itself (containers run their children: their own calls are
     #: not steps of a kind)
     _leaf = True
+    #: whether this stage's compute calls plan through :meth:`plan_motion` (with workers, the
+    #: task looks at its waiting inputs to start their jobs ahead; see stages.stage_jobs)
+    plans_motion = False
     #: whether a failure of this stage may prune (a Merger's failed combination does not: the
     #: next combination may succeed)
     _failures_prune = True
@@ -412,6 +419,44 @@ class Stage:
     def should_stop(self) -> bool:
         """Whether this compute call should return now (preempted, or out of time)."""
         return self.time_left() <= 0.0
+
+    def plan_motion(
+        self, solver: Any, state: Any, goal: Any, *, group: str, robot: Any, **options: Any
+    ) -> Any:
+        """``solver.plan(state, goal, group=group, checker=..., budget=..., rng=...,
+        **options)`` as a job (see :mod:`stages.stage_jobs`): the checker is the (cached) one of
+        ``robot`` (a RobotModel) and ``state.scene``, the budget this call's
+        :meth:`time_left` (s), the random generator seeded from the task's seed, this stage
+        and the call's inputs. Run here, or in the run's worker processes when the task plans
+        with ``workers > 1``; the result (a :class:`~stages.solvers.SolverResult`) is the same.
+        A job that fails in a worker gives a failed result whose message says why."""
+        task = self._task
+        opts = tuple(sorted(options.items()))
+        key, seed = job_identity(
+            0 if task is None else task._seed, self.id, state, goal, group, opts
+        )
+        source = getattr(robot.config, "source", None)
+        job = MotionJob(
+            "" if source is None else str(source),
+            solver,
+            state.q,
+            state.joint_names,
+            goal,
+            group,
+            self.time_left(),
+            seed,
+            opts,
+        )
+        jobs = getattr(task, "_jobs", None)
+        if jobs is None:
+            return run_motion_job(job, robot, state.scene)
+        return jobs.result(self, key, job, state.scene)
+
+    def motion_robot(self) -> Any:
+        """The robot model (tamp.core.robot_model.RobotModel) whose motions this stage plans
+        through :meth:`plan_motion`, once planning started; None for a stage that plans none.
+        The task loads it in its worker processes before the clock starts."""
+        return None
 
     # ------------------------------------------------------------------ hooks for subclasses
     def init(self) -> None:

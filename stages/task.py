@@ -34,6 +34,7 @@ from stages.stage import (
     _learn_step_costs,
     _StopPlanning,
 )
+from stages.stage_jobs import JobStats, StageJobs
 from tamp.core.gc_pause import pause_gc as _pause_gc
 from tamp.errors import InputError
 
@@ -63,6 +64,8 @@ class PlanResult:
     elapsed: float
     #: why there is no solution (None when there is one)
     explanation: FailureExplanation | None
+    #: what the worker processes did (``workers > 1``; see stages.stage_jobs.JobStats)
+    jobs: JobStats | None = None
 
     def __bool__(self) -> bool:
         return bool(self.solutions)
@@ -95,6 +98,8 @@ class Task(SerialContainer):
         self._preempt_requested = False
         self._deadline = math.inf
         self._seed = 0
+        #: the run's jobs in worker processes (plan(workers > 1)), else None
+        self._jobs: StageJobs | None = None
         #: every solution and failure of the run; stages append theirs (see Stage._store)
         self._all: list[Solution] = []
         self._task_callbacks: list[Callable[[Solution], None]] = []
@@ -137,6 +142,7 @@ class Task(SerialContainer):
         timeout: float | None = None,
         seed: int = 0,
         pause_gc: bool = True,
+        workers: int = 1,
     ) -> PlanResult:
         """Plan from scratch.
 
@@ -144,8 +150,10 @@ class Task(SerialContainer):
         ``timeout``: wall-clock budget in seconds (None: none); ``seed``: seeds every stage's
         ``rng`` (a run is reproducible from the tree and the seed); ``pause_gc``: pause Python's
         cyclic garbage collector while planning (see docs/stages.md; it halves the framework's
-        own overhead). Raises StageTreeError for a tree that cannot be planned, InputError for
-        bad arguments.
+        own overhead); ``workers``: processes that run the stages' motion planning (1: none,
+        all of it here; N > 1: a pool of N, started once per process and kept, see
+        stages.stage_jobs: the same seed gives the same solutions for any N). Raises
+        StageTreeError for a tree that cannot be planned, InputError for bad arguments.
         """
         if max_solutions is not None and (
             isinstance(max_solutions, bool)
@@ -161,17 +169,24 @@ class Task(SerialContainer):
             raise InputError(f"timeout must be a number of seconds >= 0 or None, got {timeout!r}")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise InputError(f"seed must be a non-negative integer, got {seed!r}")
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise InputError(f"workers must be a positive integer, got {workers!r}")
         # (a planning run builds one large web of states and solutions that point at each
         # other; the collector would traverse all of it again and again: about half the
         # framework's own time in the stage benchmark)
         with _pause_gc() if pause_gc else _NoPause():
-            return self._plan(max_solutions, timeout, seed)
+            return self._plan(max_solutions, timeout, seed, workers)
 
-    def _plan(self, max_solutions: int | None, timeout: float | None, seed: int) -> PlanResult:
+    def _plan(
+        self, max_solutions: int | None, timeout: float | None, seed: int, workers: int
+    ) -> PlanResult:
         steps = 0
         t0 = perf_counter()
+        jobs: JobStats | None = None
         try:
             self._prepare(seed)
+            if workers > 1:  # setup, before the clock: the pool and its robots
+                self._jobs = self._start_jobs(workers)
             t0 = perf_counter()
             self._deadline = math.inf if timeout is None else t0 + float(timeout)
             while True:
@@ -198,10 +213,15 @@ class Task(SerialContainer):
         finally:
             self._preempt_requested = False
             self._deadline = math.inf
+            if self._jobs is not None:
+                jobs = self._jobs.close()
+                self._jobs = None
             _learn_step_costs(s for s in self.walk() if s._leaf)
         elapsed = perf_counter() - t0
         explanation = None if self.solutions else self.explain_failure()
-        self._last = PlanResult(reason, tuple(self.solutions), steps, elapsed, explanation)
+        self._last = PlanResult(reason, tuple(self.solutions), steps, elapsed, explanation, jobs)
+        if jobs is not None:
+            logger.info("task %r: jobs in %d workers: %s", self.name, workers, jobs.to_dict())
         if explanation is not None:
             logger.info("task %r: no solution (%s): %s", self.name, reason.value, explanation)
         return self._last
@@ -221,6 +241,29 @@ class Task(SerialContainer):
         return task_to_dict(self, state_encoder=state_encoder, include_states=include_states)
 
     # ------------------------------------------------------------------ framework
+    def _start_jobs(self, workers: int) -> StageJobs | None:
+        """The run's jobs on the process-wide pool of ``workers`` processes, every robot of the
+        stages that plan motions loaded there; None when no stage plans motions."""
+        from stages.worker_pool import worker_pool
+
+        stages = [s for s in self.walk() if s._leaf and getattr(s, "plans_motion", False)]
+        if not stages:
+            return None
+        robots: dict[str, None] = {}
+        for s in stages:
+            robot = s.motion_robot()
+            source = getattr(getattr(robot, "config", None), "source", None)
+            if source is None:
+                raise InputError(
+                    f"stage {s.path!r}: planning with workers needs a robot loaded from a robot "
+                    "config file (tamp.core.robot_model.load_robot)"
+                )
+            robots[str(source)] = None
+        pool = worker_pool(workers)
+        for key in robots:
+            pool.ensure_robot(key)
+        return StageJobs(pool, stages)
+
     def _new_solution(self, solution: Solution) -> None:
         super()._new_solution(solution)
         if not solution.is_failure:

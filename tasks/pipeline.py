@@ -966,11 +966,13 @@ def run_pipeline(
     seed: int | None = None,
     workers: int | None = None,
     on_task: Callable[[Task, Any], None] | None = None,
+    plan_workers: int = 1,
 ) -> PipelineResult:
     """Plan ``spec``: symbolic plan, stage tree, solve. ``solutions``, ``timeout`` (s, of
     planning only) and ``seed`` override the spec's ``planning`` values; ``on_task(task,
     start)`` is called with each stage tree and its start state before it is planned (the
-    live viewer watches it there). The kernels are
+    live viewer watches it there); ``plan_workers``: processes for the stages' motion planning
+    (``Task.plan(workers=...)``; ``workers`` is the grasp simulation's). The kernels are
     compiled and the grasps read before the clock starts (``setup`` records how long).
     Raises InputError for a spec the stages cannot be built from and InfeasibleError when the
     goal cannot be reached symbolically; a geometric failure is a result whose
@@ -1017,7 +1019,9 @@ def run_pipeline(
         task, all_actions, start = build_task(spec, plans, grasps_for(plans))
         if on_task is not None:
             on_task(task, start)
-        result = task.plan(solutions, timeout=max(timeout - spent, 0.0), seed=seed)
+        result = task.plan(
+            solutions, timeout=max(timeout - spent, 0.0), seed=seed, workers=plan_workers
+        )
         actions = _solved_branch(all_actions, result)
         spent += result.elapsed
         log.info(

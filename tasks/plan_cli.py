@@ -1,12 +1,14 @@
 """``tamp plan TASK.yaml``: plan a task spec end to end and write its solution file.
 
-``tamp plan TASK.yaml [--out FILE] [--solutions K] [--timeout S] [--seed N] [--view]
-[--port P] [--no-browser] [--simulate] [--json]``
+``tamp plan TASK.yaml [--out FILE] [--solutions K] [--timeout S] [--seed N] [--workers N]
+[--view] [--port P] [--no-browser] [--simulate] [--json]``
 
 Prints the symbolic plan, a table of the stage tree (solutions, failures, compute time per
 stage) and the best cost; writes the solution file (default ``out/<task>_solution.json``);
-``--view`` serves the task in the web viewer on 127.0.0.1 while it plans (counts, solutions
-and failures as they are found, a Stop button) and the written file afterwards, until Ctrl-C.
+``--workers N`` runs the stages' motion planning in N worker processes
+(``Task.plan(workers=N)``; the same seed gives the same solutions for any N). ``--view`` serves
+the task in the web viewer on 127.0.0.1 while it plans (counts, solutions and failures as
+they are found, a Stop button) and the written file afterwards, until Ctrl-C.
 ``--simulate`` replays every solution in physics (``tamp simulate``), marks in the file
 those that fail (each solution record's ``physics``, docs/replay.md) and prints the best by
 physics: the cheapest that passes. Exit status 0 with a solution, 1 without one (the
@@ -94,6 +96,9 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--solutions", type=int, default=None, help="solutions to find")
     parser.add_argument("--timeout", type=float, default=None, help="planning budget (s)")
     parser.add_argument("--seed", type=int, default=None, help="random seed")
+    parser.add_argument(
+        "--workers", type=int, default=1, help="processes for the stages' motion planning"
+    )
     parser.add_argument("--view", action="store_true", help="serve the result in the viewer")
     parser.add_argument("--port", type=int, default=8080, help="viewer port on 127.0.0.1")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
@@ -108,6 +113,8 @@ def main(argv: list[str]) -> int:
         parser.error(f"--timeout must be > 0 s, got {args.timeout}")
     if args.seed is not None and args.seed < 0:
         parser.error(f"--seed must be >= 0, got {args.seed}")
+    if args.workers < 1:
+        parser.error(f"--workers must be >= 1, got {args.workers}")
 
     from tasks.pipeline import run_pipeline
     from tasks.spec import load_task_spec
@@ -122,6 +129,7 @@ def main(argv: list[str]) -> int:
             timeout=args.timeout,
             seed=args.seed,
             on_task=None if live is None else live.watch,
+            plan_workers=args.workers,
         )
     except BaseException:
         if live is not None:
@@ -140,6 +148,7 @@ def main(argv: list[str]) -> int:
                     "solutions": len(result.solutions),
                     "costs": list(result.costs),
                     "elapsed_s": result.elapsed,
+                    "workers": args.workers,
                     "stop_reason": result.reason.value,
                     "plan": [a.label for a in run.actions],
                     "explanation": run.explanation() or None,

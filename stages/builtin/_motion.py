@@ -7,7 +7,6 @@ import math
 from typing import Any
 
 from stages.builtin._common import (
-    checker,
     declare_robot_properties,
     resolve_robot,
     robot_state_of,
@@ -39,6 +38,12 @@ class MotionStage(Propagator):
     driven and goes with the solution into the solution file; default: position control
     (:meth:`controller_for`; the gripper's close drives by force).
     """
+
+    plans_motion = True  # its solver calls go through plan_motion (workers run them)
+
+    def motion_robot(self) -> RobotModel | None:
+        """The robot it plans for (set when planning starts)."""
+        return getattr(self, "_robot", None)
 
     def __init__(
         self,
@@ -94,13 +99,8 @@ class MotionStage(Propagator):
 
     def plan_with(self, state: RobotState, goal: Goal, group: str, forward: bool) -> SolverResult:
         """Call the solver (subclasses may pass extra options)."""
-        return self.properties["solver"].plan(
-            state,
-            goal,
-            group=group,
-            checker=checker(self._robot, state),
-            budget=self.time_left(),
-            rng=self.rng,
+        return self.plan_motion(
+            self.properties["solver"], state, goal, group=group, robot=self._robot
         )
 
     # ------------------------------------------------------------------ framework

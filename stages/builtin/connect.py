@@ -9,7 +9,6 @@ from typing import Any
 import numpy as np
 
 from stages.builtin._common import (
-    checker,
     declare_robot_properties,
     resolve_group,
     resolve_robot,
@@ -43,6 +42,12 @@ class Connect(Connector):
     has the same value in both (within ``joint_tolerance`` rad: "joint panda_finger_joint1
     differs (0.04 vs 0.035) and no group plans it"). Cost: the duration (s).
     """
+
+    plans_motion = True  # its solver calls go through plan_motion (workers run them)
+
+    def motion_robot(self) -> RobotModel | None:
+        """The robot it plans for (set when planning starts)."""
+        return getattr(self, "_robot", None)
 
     def __init__(
         self,
@@ -133,14 +138,7 @@ class Connect(Connector):
             target[idx] = np.asarray(b.q, dtype=float)[idx]
             if np.abs(target - state.q).max() <= 1e-12:
                 continue  # this group is already there
-            result = solver.plan(
-                state,
-                JointGoal(target),
-                group=group,
-                checker=checker(robot, state),
-                budget=self.time_left(),
-                rng=self.rng,
-            )
+            result = self.plan_motion(solver, state, JointGoal(target), group=group, robot=robot)
             if result.trajectory is not None:
                 parts.append(result.trajectory)
             if not result:

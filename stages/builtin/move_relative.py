@@ -10,7 +10,6 @@ import numpy as np
 
 from stages.builtin._common import (
     arrow_marker,
-    checker,
     ik_pose_goal,
     resolve_eef,
     resolve_group,
@@ -219,14 +218,8 @@ class MoveRelative(MotionStage):
         needed = self._needed(total)
         solver = self.properties["solver"]
         min_fraction = None if needed >= total else 0.0
-        return solver.plan(
-            state,
-            goal,
-            group=group,
-            checker=checker(self._robot, state),
-            budget=self.time_left(),
-            rng=self.rng,
-            min_fraction=min_fraction,
+        return self.plan_motion(
+            solver, state, goal, group=group, robot=self._robot, min_fraction=min_fraction
         )
 
     def judge(

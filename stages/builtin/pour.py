@@ -11,7 +11,6 @@ import numpy as np
 
 from stages.builtin._common import (
     arrow_marker,
-    checker,
     declare_robot_properties,
     point_marker,
     resolve_eef,
@@ -72,6 +71,12 @@ class Pour(Propagator):
     The end state carries the property ``poured_into`` (the target's name). Cost: the
     duration (s).
     """
+
+    plans_motion = True  # its solver calls go through plan_motion (workers run them)
+
+    def motion_robot(self) -> RobotModel | None:
+        """The robot it plans for (set when planning starts)."""
+        return getattr(self, "_robot", None)
 
     def __init__(
         self,
@@ -192,13 +197,8 @@ class Pour(Propagator):
             point_marker(f"{self.name} pivot", P),
             arrow_marker(f"{self.name} axis", P - 0.05 * axis, P + 0.05 * axis),
         ]
-        result = self.solver.plan(
-            state,
-            WaypointsGoal(np.stack(poses), tool),
-            group=group,
-            checker=checker(robot, state),
-            budget=self.time_left(),
-            rng=self.rng,
+        result = self.plan_motion(
+            self.solver, state, WaypointsGoal(np.stack(poses), tool), group=group, robot=robot
         )
         if not result:
             done = math.degrees(tilt * result.fraction)

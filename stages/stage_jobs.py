@@ -1,0 +1,274 @@
+"""Stage work as jobs: the motion-planning calls of stages, run in worker processes.
+
+Every solver call of a stage goes through :meth:`stages.stage.Stage.plan_motion`, which makes
+it a *job*: a pure function of values (the solver, the start joint vector and scene, the goal,
+the group, a budget, and a seed). The seed is derived from the task's seed, the stage's id and
+the job's inputs (:func:`job_identity`), not from the order in which a generator was drawn
+from; so a job gives the same result wherever and whenever it runs.
+
+With ``Task.plan(workers=1)`` (the default) a job runs at once, in the planning process: no
+pool, nothing else changes. With ``workers=N > 1`` a :class:`StageJobs` runs them in a
+:class:`~stages.worker_pool.WorkerPool` of N processes. The scheduler itself does not change:
+it still takes one compute call after the other in MTC's order, and each stage still commits
+its solutions in that order. What changes is that the jobs the scheduler will most likely ask
+for next are already computing: whenever a worker is idle, :class:`StageJobs` looks at the
+work waiting in the stages that plan motions (a connector's pending pairs, best first; a
+propagator's enabled states, best first), rank by rank across the stages in tree order (the
+order a serial pass over the tree takes them), finds out which job each would run (a *peek*:
+the stage's compute code runs up to its solver call, which hands back the job instead of
+running it; a compute that would send something before that is stopped before it changes
+anything), and gives the first new one to the idle worker. When the scheduler reaches a job,
+its result is taken from there (waiting for it if it still runs), or the job is submitted then.
+
+Because a job is pure and the commit order is the serial one, the same seed gives the same
+solutions for any N: the costs and trajectories are identical. (Time limits are the exception,
+as for any planner: a job whose budget runs out is cut where the clock says. With budgets that
+do not bind, the outcome does not depend on N.)
+
+A job that raises in a worker, and a worker that dies, become a failed solver result (the
+stage records a failure with the reason, ``worker error: ...``); a dead worker is replaced.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import pickle
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from stages.properties import PropertyMap
+from stages.worker_pool import JobOutcome, MotionJob, WorkerPool
+
+__all__ = ["JobStats", "StageJobs", "job_identity"]
+
+logger = logging.getLogger(__name__)
+
+#: How many waiting inputs of each stage are looked at when a worker is idle.
+LOOKAHEAD = 4
+
+
+def job_identity(
+    task_seed: int,
+    stage_id: int,
+    state: Any,
+    goal: Any,
+    group: str,
+    options: tuple[tuple[str, Any], ...],
+) -> tuple[bytes, int]:
+    """The key of a job (equal for equal inputs of one stage in one run) and its seed (a
+    non-negative 63-bit integer): both from the task's seed, the stage id, the start joint
+    vector, the scene's collision signature, the goal, the group and the solver's options."""
+    h = hashlib.blake2b(digest_size=16)
+    h.update(f"{task_seed}:{stage_id}:{group}:".encode())
+    h.update(np.ascontiguousarray(state.q, dtype=float).tobytes())
+    h.update(repr(state.scene.collision_signature()).encode())
+    h.update(pickle.dumps((goal, options), protocol=5))
+    key = h.digest()
+    return key, int.from_bytes(key[:8], "little") >> 1
+
+
+class _Captured(BaseException):
+    """Raised by plan_motion while peeking: the job the stage would run."""
+
+    def __init__(self, key: bytes, job: MotionJob, scene: Any) -> None:
+        super().__init__("captured")
+        self.key, self.job, self.scene = key, job, scene
+
+
+class _NotAJob(BaseException):
+    """Raised while peeking when the stage would record a solution before any solver call."""
+
+
+class _PeekTask:
+    """The task as a peeking stage sees it: the same, except that storing a solution stops
+    the peek (a BaseException: stage code that catches errors does not swallow it)."""
+
+    __slots__ = ("_task",)
+
+    def __init__(self, task: Any) -> None:
+        object.__setattr__(self, "_task", task)
+
+    @property
+    def _all(self) -> list[Any]:
+        raise _NotAJob
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._task, name)
+
+
+@dataclass
+class JobStats:
+    """What the jobs of one planning run did."""
+
+    workers: int
+    #: jobs given to workers
+    submitted: int = 0
+    #: jobs whose results a stage used
+    used: int = 0
+    #: jobs a stage asked for before any worker had started them
+    waited_unstarted: int = 0
+    #: jobs that raised in a worker (recorded as failures of their stage)
+    errors: int = 0
+    #: workers that died during the run (replaced)
+    worker_deaths: int = 0
+
+    def to_dict(self) -> dict[str, int]:
+        """Plain data."""
+        return dict(self.__dict__)
+
+
+class StageJobs:
+    """The jobs of one planning run with a pool (see the module docstring)."""
+
+    def __init__(self, pool: WorkerPool, stages: list[Any], *, lookahead: int = LOOKAHEAD):
+        self.pool = pool
+        self.stages = stages
+        self.lookahead = lookahead
+        self.peeking = False
+        self.stats = JobStats(pool.size)
+        self._deaths0 = pool.deaths
+        self._done: dict[bytes, JobOutcome] = {}
+        self._inflight: dict[int, bytes] = {}
+        self._inflight_keys: set[bytes] = set()
+        #: keys whose results a stage took (a speculation does not run them again)
+        self._used: set[bytes] = set()
+        self._peeked: dict[tuple[Any, ...], _Captured | None] = {}
+
+    # ------------------------------------------------------------------ the stage's call
+    def result(self, stage: Any, key: bytes, job: MotionJob, scene: Any) -> Any:
+        """The solver result of ``job`` (computed by a worker); while peeking, hand the job
+        back to the peek instead."""
+        if self.peeking:
+            raise _Captured(key, job, scene)
+        if key not in self._done:
+            if key not in self._inflight_keys:
+                self.stats.waited_unstarted += 1
+                while self.pool.idle() == 0:
+                    self._collect()
+                self._submit(key, job, scene)
+            self._prefetch()
+            while key not in self._done:
+                self._collect()
+                self._prefetch()
+        else:
+            self._prefetch()
+        outcome = self._done.pop(key)
+        self._used.add(key)
+        self.stats.used += 1
+        if outcome.error is not None:
+            from stages.solvers import SolverResult
+
+            q = np.asarray(job.q, dtype=float)[None, :]
+            return SolverResult(False, None, q, f"worker error: {outcome.error}")
+        return outcome.result
+
+    def close(self) -> JobStats:
+        """End of the run: forget its jobs (workers still running one finish it; its outcome
+        is dropped by the next run) and return the statistics."""
+        self.stats.worker_deaths = self.pool.deaths - self._deaths0
+        self._done.clear()
+        self._peeked.clear()
+        return self.stats
+
+    # ------------------------------------------------------------------ the pool
+    def _submit(self, key: bytes, job: MotionJob, scene: Any) -> None:
+        job_id = self.pool.submit(job, scene)
+        self._inflight[job_id] = key
+        self._inflight_keys.add(key)
+        self.stats.submitted += 1
+
+    def _collect(self) -> None:
+        for outcome in self.pool.wait():
+            key = self._inflight.pop(outcome.job_id, None)
+            if key is None:
+                continue  # a job of an earlier run
+            self._inflight_keys.discard(key)
+            if outcome.error is not None:
+                self.stats.errors += 1
+                logger.warning("stage job failed in a worker: %s", outcome.error)
+            self._done[key] = outcome
+
+    # ------------------------------------------------------------------ speculation
+    def _prefetch(self) -> None:
+        free = self.pool.idle()
+        if free <= 0:
+            return
+        for stage, a, b, forward in self._candidates():
+            cap = self._peek(stage, a, b, forward)
+            if cap is None:
+                continue
+            key = cap.key
+            if key in self._done or key in self._inflight_keys or key in self._used:
+                continue
+            self._submit(key, cap.job, cap.scene)
+            free -= 1
+            if free <= 0:
+                return
+
+    def _candidates(self) -> Iterator[tuple[Any, Any, Any, bool]]:
+        lists = [items for stage in self.stages if (items := self._inputs_of(stage))]
+        for rank in range(self.lookahead):
+            for items in lists:
+                if rank < len(items):
+                    yield items[rank]
+
+    def _inputs_of(self, stage: Any) -> list[tuple[Any, Any, Any, bool]]:
+        if stage._budget is not None and stage.compute_time >= stage._budget:
+            return []
+        n = self.lookahead
+        pending = getattr(stage, "pending", None)
+        if pending is not None:  # a connector: its pairs, best first, both states enabled
+            out = []
+            for a, b in pending:
+                if a._key[0] != 0 or b._key[0] != 0 or len(out) >= n:
+                    break
+                out.append((stage, a, b, True))
+            return out
+        out = []
+        for iface, forward in ((stage.starts, True), (stage.ends, False)):
+            if iface is None:
+                continue
+            for s in iface.states():
+                if s._key[0] != 0 or len(out) >= n:
+                    break
+                out.append((stage, s, None, forward))
+        return out
+
+    def _peek(self, stage: Any, a: Any, b: Any, forward: bool) -> _Captured | None:
+        """The job ``stage`` would run for input ``a`` (and ``b``, a connector's end), found by
+        running its compute code up to its solver call; None when it would run none."""
+        k = (stage, a, b, forward)
+        if k in self._peeked:
+            return self._peeked[k]
+        cap: _Captured | None = None
+        task = stage._task
+        props = stage._interface_props
+        saved = [p.from_interface for p in props]
+        stage._task = _PeekTask(task)
+        self.peeking = True
+        try:
+            if props:
+                PropertyMap.init_from_interface(props, a.properties)
+            if b is not None:
+                stage.compute(a, b)
+            elif forward:
+                stage.compute_forward(a)
+            else:
+                stage.compute_backward(a)
+        except _Captured as captured:
+            cap = captured
+        except _NotAJob:
+            cap = None
+        except Exception:  # the real compute call meets (and reports) the same problem
+            cap = None
+        finally:
+            self.peeking = False
+            stage._task = task
+            for p, v in zip(props, saved, strict=True):
+                p.from_interface = v
+        self._peeked[k] = cap
+        return cap

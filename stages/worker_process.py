@@ -1,0 +1,73 @@
+"""The program of a stage worker process: ``python -m stages.worker_process FD_IN FD_OUT``.
+
+Started by :class:`stages.worker_pool.WorkerPool`. It reads messages from the pipe ``FD_IN``
+and answers on ``FD_OUT`` (pickled tuples, :mod:`multiprocessing.connection` framing):
+
+- ``("robot", config_path)``: load the robot and warm its kernels; answers ``("ready",
+  config_path, error or None)``;
+- ``("scene", scene_id, value)``: keep a scene (:func:`stages.worker_pool.scene_to_value`);
+- ``("job", job_id, MotionJob, scene_id)``: run it; answers ``("done", job_id, result)`` or
+  ``("error", job_id, "ExceptionType: message")``;
+- ``("stop",)``, or the pool's end of the pipe closing: exit.
+"""
+
+from __future__ import annotations
+
+import sys
+from multiprocessing.connection import Connection
+from typing import Any
+
+__all__ = ["serve"]
+
+
+def serve(inbox: Connection, outbox: Connection) -> None:
+    """Answer the pool's messages until it says stop or goes away."""
+    from stages.worker_pool import run_motion_job, scene_from_value
+    from tamp.core.robot_model import load_robot
+    from tamp.core.scene import Scene
+    from tamp.warmup import warm_up
+
+    robots: dict[str, Any] = {}
+    scenes: dict[int, Scene] = {}
+    while True:
+        try:
+            message = inbox.recv()
+        except (EOFError, OSError):
+            return
+        kind = message[0]
+        if kind == "stop":
+            return
+        if kind == "robot":
+            key = message[1]
+            try:
+                robot = robots[key] = load_robot(key)
+                warm_up(robot)
+                outbox.send(("ready", key, None))
+            except Exception as error:  # reported to the pool, which raises it there
+                outbox.send(("ready", key, f"{type(error).__name__}: {error}"))
+        elif kind == "scene":
+            scenes[message[1]] = scene_from_value(message[2])
+        elif kind == "job":
+            job_id, job, scene_id = message[1], message[2], message[3]
+            try:
+                result = run_motion_job(job, robots[job.robot], scenes[scene_id])
+            except Exception as error:  # a failure of the job, not of the worker
+                outbox.send(("error", job_id, f"{type(error).__name__}: {error}"))
+            else:
+                try:
+                    outbox.send(("done", job_id, result))
+                except Exception as error:  # e.g. a result that cannot be pickled
+                    outbox.send(("error", job_id, f"cannot send the result: {error}"))
+
+
+def main(argv: list[str]) -> int:
+    """Entry point: the two pipe file descriptors."""
+    if len(argv) != 2:
+        sys.stderr.write("usage: python -m stages.worker_process FD_IN FD_OUT\n")
+        return 2
+    serve(Connection(int(argv[0]), writable=False), Connection(int(argv[1]), readable=False))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
