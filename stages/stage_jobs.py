@@ -36,12 +36,13 @@ import logging
 import pickle
 from collections.abc import Iterator
 from dataclasses import dataclass
+from time import perf_counter
 from typing import Any
 
 import numpy as np
 
 from stages.properties import PropertyMap
-from stages.worker_pool import JobOutcome, MotionJob, WorkerPool
+from stages.worker_pool import JobOutcome, MotionJob, WorkerPool, run_motion_job
 
 __all__ = ["JobStats", "StageJobs", "job_identity"]
 
@@ -109,14 +110,18 @@ class JobStats:
     submitted: int = 0
     #: jobs whose results a stage used
     used: int = 0
-    #: jobs a stage asked for before any worker had started them
-    waited_unstarted: int = 0
+    #: jobs a stage asked for before any worker had started them: run in the planning process
+    local: int = 0
+    #: seconds spent on those
+    local_s: float = 0.0
+    #: seconds the planning process waited for a worker's job
+    wait_s: float = 0.0
     #: jobs that raised in a worker (recorded as failures of their stage)
     errors: int = 0
     #: workers that died during the run (replaced)
     worker_deaths: int = 0
 
-    def to_dict(self) -> dict[str, int]:
+    def to_dict(self) -> dict[str, float]:
         """Plain data."""
         return dict(self.__dict__)
 
@@ -139,32 +144,47 @@ class StageJobs:
         self._peeked: dict[tuple[Any, ...], _Captured | None] = {}
 
     # ------------------------------------------------------------------ the stage's call
-    def result(self, stage: Any, key: bytes, job: MotionJob, scene: Any) -> Any:
-        """The solver result of ``job`` (computed by a worker); while peeking, hand the job
-        back to the peek instead."""
+    def result(self, stage: Any, key: bytes, job: MotionJob, robot: Any, scene: Any) -> Any:
+        """The solver result of ``job``: computed by a worker when one has started it, else
+        here (while the workers compute the jobs that come after it); while peeking, hand the
+        job back to the peek instead."""
         if self.peeking:
             raise _Captured(key, job, scene)
         if key not in self._done:
             if key not in self._inflight_keys:
-                self.stats.waited_unstarted += 1
-                while self.pool.idle() == 0:
-                    self._collect()
-                self._submit(key, job, scene)
-            self._prefetch()
+                self.stats.local += 1
+                self._used.add(key)
+                self.prefetch()
+                t0 = perf_counter()
+                try:
+                    result = run_motion_job(job, robot, scene)
+                except Exception as error:  # as a worker reports it (see the module docstring)
+                    result = self._failed(job, f"{type(error).__name__}: {error}")
+                    self.stats.errors += 1
+                self.stats.local_s += perf_counter() - t0
+                self._collect(timeout=0.0)
+                return result
+            self.prefetch()
+            t0 = perf_counter()
             while key not in self._done:
                 self._collect()
-                self._prefetch()
+                self.prefetch()
+            self.stats.wait_s += perf_counter() - t0
         else:
-            self._prefetch()
+            self.prefetch()
         outcome = self._done.pop(key)
         self._used.add(key)
         self.stats.used += 1
         if outcome.error is not None:
-            from stages.solvers import SolverResult
-
-            q = np.asarray(job.q, dtype=float)[None, :]
-            return SolverResult(False, None, q, f"worker error: {outcome.error}")
+            return self._failed(job, outcome.error)
         return outcome.result
+
+    @staticmethod
+    def _failed(job: MotionJob, why: str) -> Any:
+        from stages.solvers import SolverResult
+
+        q = np.asarray(job.q, dtype=float)[None, :]
+        return SolverResult(False, None, q, f"worker error: {why}")
 
     def close(self) -> JobStats:
         """End of the run: forget its jobs (workers still running one finish it; its outcome
@@ -181,8 +201,8 @@ class StageJobs:
         self._inflight_keys.add(key)
         self.stats.submitted += 1
 
-    def _collect(self) -> None:
-        for outcome in self.pool.wait():
+    def _collect(self, timeout: float | None = None) -> None:
+        for outcome in self.pool.wait(timeout):
             key = self._inflight.pop(outcome.job_id, None)
             if key is None:
                 continue  # a job of an earlier run
@@ -193,7 +213,9 @@ class StageJobs:
             self._done[key] = outcome
 
     # ------------------------------------------------------------------ speculation
-    def _prefetch(self) -> None:
+    def prefetch(self) -> None:
+        """Give every idle worker the best waiting job that is not started yet (see the module
+        docstring)."""
         free = self.pool.idle()
         if free <= 0:
             return

@@ -202,6 +202,8 @@ class Task(SerialContainer):
                 if perf_counter() >= self._deadline:
                     reason = StopReason.TIMEOUT
                     break
+                if self._jobs is not None:
+                    self._jobs.prefetch()  # idle workers start on the best waiting jobs
                 try:
                     self._run_compute()
                 except _StopPlanning as stop:

@@ -11,6 +11,7 @@ The mocks use :class:`MockState` robot states: a scene label and named joint pos
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections import deque
 from collections.abc import Iterable, Sequence
@@ -25,6 +26,7 @@ from stages.container import ContainerBase
 from stages.flags import READS_END, READS_START, WRITES_NEXT_START, WRITES_PREV_END
 from stages.interface import Interface, InterfaceState
 from stages.solution import Solution, SubTrajectory
+from stages.solvers import JointGoal, Solver
 from stages.stage import InitProblem, Stage
 from stages.task import Task
 from stages.trajectory import JointTrajectory
@@ -36,6 +38,7 @@ __all__ = [
     "BackwardMock",
     "ConnectMock",
     "DelayingWrapper",
+    "FaultySolver",
     "ForwardMock",
     "GeneratorMock",
     "MockState",
@@ -343,3 +346,31 @@ class TrajectoryForward(Propagator):
             traj = JointTrajectory(times=t, positions=q, joint_names=tuple(self.joints))
             sol = SubTrajectory(traj, cost=self.script.next())
             self.send_forward(start, s.with_joint_positions(self.joints, traj.last()), sol)
+
+
+@dataclass(frozen=True)
+class FaultySolver(Solver):
+    """A solver that fails as a broken one does: ``fault="raise"`` raises RuntimeError
+    ("scripted fault"), ``fault="exit"`` ends its process at once with ``exit_code`` (a crash
+    in a binding, as a worker process sees it). For the tests of stages.stage_jobs."""
+
+    fault: str = "raise"
+    exit_code: int = 7
+
+    goal_types = (JointGoal,)
+
+    def plan(
+        self,
+        start: Any,
+        goal: Any,
+        *,
+        group: str,
+        checker: Any,
+        budget: float,
+        rng: np.random.Generator,
+    ) -> Any:
+        """Fail (see the class docstring); ``exit`` ends the calling process: use it only in
+        a worker (``Task.plan(workers > 1)``)."""
+        if self.fault == "exit":
+            os._exit(self.exit_code)
+        raise RuntimeError("scripted fault")

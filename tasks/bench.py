@@ -1,6 +1,6 @@
-"""``tamp bench tasks [--tasks a,b] [--robots r,s] [--repeat N] [--json]``: the task specs
-planned end to end (with ``--robots``, each task's spec for each robot: ``TASK.yaml`` for the
-Panda, ``TASK_ROBOT.yaml`` for another, reported as ``TASK@ROBOT``).
+"""``tamp bench tasks [--tasks a,b] [--robots r,s] [--repeat N] [--workers 1,2] [--json]``:
+the task specs planned end to end (with ``--robots``, each task's spec for each robot:
+``TASK.yaml`` for the Panda, ``TASK_ROBOT.yaml`` for another, reported as ``TASK@ROBOT``).
 
 For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place``,
 ``blocks_sussman``, ``cluttered_pick``, ``sort_bottles``, ``nonmonotonic``, ``hanoi3`` and
@@ -20,7 +20,14 @@ For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place`
   simulated seconds per wall second (target >= 5, issue 18); ``sim_cpu_speed``: simulated seconds
   per CPU second of the replay's thread, the same figure less disturbed by other processes;
 - ``dense_check_ok``: the ten-solution file passes ``tamp check`` (dense exact check,
-  continuity, limits).
+  continuity, limits);
+- with ``--workers 1,2``: ``ten_solutions_s_workers_N``, the ten-solution run planned with N
+  stage workers (``Task.plan(workers=N)``; each preceded by an untimed run that starts the
+  pool and warms its workers), the runs alternated ``--repeat`` times and the median kept;
+  ``workers_same_solutions``: whether every N gave the costs of the first N;
+  ``workers_jobs``: what the workers did in the last run of each N (stages.stage_jobs.JobStats).
+  Issue 20's target: pick_pour_place ``ten_solutions_s_workers_2`` <= 0.6 x
+  ``ten_solutions_s_workers_1`` on a 2-core machine.
 
 The kernels are compiled (:func:`tamp.warmup.warm_up`) and the grasp database is filled
 before any clock starts; the output says how long that took. Targets (issue 14, warm, on a
@@ -68,7 +75,33 @@ def planning_s(run: Any) -> float:
     return float(run.planning_s)
 
 
-def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
+def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, Any]:
+    """The ten-solution run with each number of stage workers (see the module docstring)."""
+    from tasks.pipeline import run_pipeline
+
+    times: dict[int, list[float]] = {n: [] for n in workers}
+    costs: dict[int, list[float]] = {}
+    jobs: dict[str, Any] = {}
+    for n in workers:  # setup: the pool of n started, its workers warm
+        run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
+    for _ in range(repeat):
+        for n in workers:  # alternated: a load that changes hits every N alike
+            run = run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
+            times[n].append(planning_s(run))
+            costs[n] = list(run.result.costs)
+            stats = run.result.jobs
+            jobs[str(n)] = None if stats is None else stats.to_dict()
+    out: dict[str, Any] = {
+        f"ten_solutions_s_workers_{n}": statistics.median(times[n]) for n in workers
+    }
+    out.update({f"ten_solutions_runs_s_workers_{n}": times[n] for n in workers})
+    first = costs[workers[0]]
+    out["workers_same_solutions"] = all(costs[n] == first for n in workers)
+    out["workers_jobs"] = jobs
+    return out
+
+
+def measure_task(name: str, *, repeat: int = 3, workers: list[int] | None = None) -> dict[str, Any]:
     """The figures of task spec ``name`` (see the module docstring)."""
     from tasks.check import check_solution_file
     from tasks.pipeline import run_pipeline
@@ -90,6 +123,7 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
         report = check_solution_file(path)
         sim = replay_solution(path, solution=0, seed=0)  # the best solution, in physics
     in_target = [q.in_target for q in sim.liquid if q.in_target is not None]
+    parallel = {} if not workers else measure_workers(spec, workers, repeat=repeat)
     return {
         "first_solution_s": statistics.median(firsts),
         "first_solution_runs_s": firsts,
@@ -108,6 +142,7 @@ def measure_task(name: str, *, repeat: int = 3) -> dict[str, Any]:
         "feedback_facts": list(ten.learned),
         "dense_check_states": report.states,
         "setup_s": setup_s,
+        **parallel,
     }
 
 
@@ -121,10 +156,23 @@ def main(argv: list[str] | None = None) -> int:
         help="comma-separated robots (panda,xarm6): TASK for the Panda, TASK_ROBOT for another; "
         "reported as TASK@ROBOT",
     )
+    parser.add_argument(
+        "--workers",
+        default=None,
+        help="comma-separated stage worker counts (1,2): ten_solutions_s_workers_N for each",
+    )
     parser.add_argument("--json", action="store_true", help="end with one JSON line of figures")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error(f"--repeat must be >= 1, got {args.repeat}")
+    workers = None
+    if args.workers is not None:
+        try:
+            workers = [int(w) for w in args.workers.split(",") if w.strip()]
+        except ValueError:
+            parser.error(f"--workers must be comma-separated integers, got {args.workers!r}")
+        if not workers or any(w < 1 for w in workers):
+            parser.error(f"--workers must be integers >= 1, got {args.workers!r}")
     logging.getLogger().setLevel(logging.WARNING)
     names = [n.strip() for n in args.tasks.split(",") if n.strip()]
     runs = [(n, n) for n in names]  # (reported as, spec)
@@ -145,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     figures: dict[str, Any] = {}
     for name, spec in runs:
-        f = measure_task(spec, repeat=args.repeat)
+        f = measure_task(spec, repeat=args.repeat, workers=workers)
         figures[name] = f
         stage = ", ".join(f"{k} {v:.2f}" for k, v in f["stage_time_s"].items())
         print(
@@ -162,6 +210,12 @@ def main(argv: list[str] | None = None) -> int:
             )
             + f"); setup {f['setup_s']:.1f} s"
         )
+        if workers:
+            per = ", ".join(
+                f"{n} worker(s) {f[f'ten_solutions_s_workers_{n}']:.2f} s" for n in workers
+            )
+            same = "same" if f["workers_same_solutions"] else "DIFFERENT"
+            print(f"{name}: 10 solutions with {per} (median of {args.repeat}); {same} solutions")
     if args.json:
         print(json.dumps({"warm_up_s": warm.seconds, "tasks": figures}))
     return 0

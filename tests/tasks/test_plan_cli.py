@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tasks.cli import main
 
 
@@ -37,4 +39,29 @@ def test_a_good_spec_prints_the_plan_and_writes_the_file(tmp_path, helpers, gras
     assert "symbolic plan:" in lines
     assert any(line.startswith("stage ") and "solved" in line for line in lines)
     assert ["pick(bottle, table)", "place(bottle, right_region)"] == figures["plan"]
+    assert 1 == figures["solutions"] and out.is_file()
+
+
+def test_workers_below_one_is_a_usage_error(tmp_path, helpers, capsys):
+    """--workers 0: exit 2 with the option named, before the spec is read."""
+    spec = tmp_path / "never_read.yaml"
+
+    with pytest.raises(SystemExit) as stop:
+        main(["plan", str(spec), "--workers", "0"])
+    err = capsys.readouterr().err
+
+    assert 2 == stop.value.code
+    assert "--workers must be >= 1, got 0" in err
+
+
+def test_two_workers_plan_and_say_so(tmp_path, helpers, grasp_db, capsys):
+    """pick_place with --workers 2: a solution, and the JSON line reports the workers."""
+    spec = helpers.spec_copy(tmp_path, "pick_place", grasp_db=grasp_db)
+    out = tmp_path / "pp2.json"
+
+    code = main(["plan", str(spec), "--out", str(out), "--workers", "2", "--json"])
+    figures = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+    assert 0 == code
+    assert 2 == figures["workers"]
     assert 1 == figures["solutions"] and out.is_file()

@@ -1,0 +1,149 @@
+"""Task.plan(workers=N): stage jobs in worker processes (stages.stage_jobs, stages.worker_pool).
+
+The determinism across N on a real task is tested in tests/tasks/test_plan_workers.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages import Task
+from stages.builtin import Connect, FixedState, set_robot
+from stages.solvers import JointInterpolationPlanner
+from stages.testing import FaultySolver
+from stages.worker_pool import scene_from_value, scene_to_value
+from tamp.core.robot_model import RobotModel, load_robot
+from tamp.core.scene import Scene, WorldObject
+from tamp.core.shapes import Box, Cylinder
+from tamp.core.state import RobotState
+from tamp.core.transforms import translation
+from tamp.errors import InputError
+
+#: a safety stop only: every plan here ends when its one pair has been tried
+BUDGET_S = 120.0
+
+
+@pytest.fixture(scope="module")
+def panda() -> RobotModel:
+    return load_robot("panda")
+
+
+def _scene() -> Scene:
+    return Scene.from_objects(
+        WorldObject("table", Box((0.6, 1.0, 0.2)), translation((0.5, 0.0, 0.1)), role="support"),
+        WorldObject(
+            "can",
+            Cylinder(0.03, 0.12),
+            translation((0.5, -0.2, 0.26)),
+            movable=True,
+            mass=0.3,
+            properties={"note": "kept"},
+        ),
+    )
+
+
+def _connect_task(panda: RobotModel, solver) -> Task:
+    """Two fixed states of the arm (the same scene) and a Connect between them."""
+    scene = _scene()
+    q0 = panda.named_pose("ready")
+    q1 = q0.copy()
+    q1[panda.group_indices("arm")[0]] += 0.3
+    task = Task(
+        "connect",
+        FixedState("a", RobotState(scene, q0, panda.joint_names)),
+        Connect("move", solver),
+        FixedState("b", RobotState(scene, q1, panda.joint_names)),
+    )
+    set_robot(task, panda)
+    return task
+
+
+def _positions(result) -> list[np.ndarray]:
+    """The joint positions of every motion of the result's best solution."""
+    subs = result.solutions[0].sub_trajectories()
+    return [s.trajectory.positions for s in subs if s.trajectory is not None]
+
+
+def _same(a: list[np.ndarray], b: list[np.ndarray]) -> bool:
+    return len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+
+
+def test_a_scene_travels_to_a_worker_as_values_exactly():
+    """scene_to_value and back: the same objects, poses bit for bit, the same signature."""
+    scene = _scene().allowing("can", "table")
+
+    back = scene_from_value(scene_to_value(scene))
+
+    assert back.collision_signature() == scene.collision_signature()
+    assert list(back.objects) == list(scene.objects)
+    for name, obj in scene.objects.items():
+        assert np.array_equal(back.objects[name].X_WO, obj.X_WO)
+        assert dict(back.objects[name].properties) == dict(obj.properties)
+    assert back.allowed == scene.allowed
+
+
+@pytest.mark.parametrize("workers", [0, -1, True, 1.5, "2"])
+def test_workers_must_be_a_positive_integer(panda, workers):
+    """A bad workers value is an InputError naming it, before anything runs."""
+    task = _connect_task(panda, JointInterpolationPlanner())
+
+    with pytest.raises(InputError, match="workers must be a positive integer"):
+        task.plan(1, timeout=BUDGET_S, workers=workers)
+
+
+def test_one_worker_plans_here_as_before(panda):
+    """workers=1 (the default) uses no pool and gives what the default gives."""
+    default = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S)
+    one = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=1)
+
+    assert default.jobs is None and one.jobs is None
+    assert one.costs == default.costs
+    assert _positions(one) and _same(_positions(one), _positions(default))
+
+
+def test_two_workers_give_the_same_solution_as_one(panda):
+    """The Connect's motion runs in a worker, and is the same motion."""
+    one = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S)
+    two = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+
+    assert two.jobs is not None and (two.jobs.submitted, two.jobs.local) == (1, 0)
+    assert two.costs == one.costs
+    assert _positions(two) and _same(_positions(two), _positions(one))
+
+
+def test_an_error_in_a_worker_is_a_failure_of_the_stage_with_the_reason(panda):
+    """A solver that raises in a worker: the Connect records a failure naming the error, and
+    the plan ends normally (no traceback, no hang)."""
+    task = _connect_task(panda, FaultySolver("raise"))
+
+    result = task.plan(1, timeout=BUDGET_S, workers=2)
+
+    move = task.find_child("move")
+    assert not result
+    assert result.jobs is not None and result.jobs.errors == 1
+    assert [f.comment for f in move.failures] == ["arm: worker error: RuntimeError: scripted fault"]
+
+
+def test_an_error_with_one_worker_is_raised_as_before(panda):
+    """Without workers the solver's exception reaches the caller, as it always did."""
+    task = _connect_task(panda, FaultySolver("raise"))
+
+    with pytest.raises(RuntimeError, match="scripted fault"):
+        task.plan(1, timeout=BUDGET_S)
+
+
+def test_a_worker_that_dies_is_reported_and_replaced(panda):
+    """A worker process that exits in the middle of a job: the stage records a failure that
+    says so (with the exit code), the pool starts a new worker, and the next plan works."""
+    task = _connect_task(panda, FaultySolver("exit", exit_code=7))
+
+    result = task.plan(1, timeout=BUDGET_S, workers=2)
+
+    move = task.find_child("move")
+    assert not result
+    assert result.jobs is not None and result.jobs.worker_deaths == 1
+    (failure,) = move.failures
+    assert "died (exit code 7)" in failure.comment
+    again = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+    assert again
