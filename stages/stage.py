@@ -450,7 +450,7 @@ class Stage:
         jobs = getattr(task, "_jobs", None)
         if jobs is None:
             return run_motion_job(job, robot, state.scene)
-        return jobs.result(self, key, job, state.scene)
+        return jobs.result(self, key, job, robot, state.scene)
 
     def motion_robot(self) -> Any:
         """The robot model (tamp.core.robot_model.RobotModel) whose motions this stage plans

@@ -25,8 +25,10 @@ solutions for any N: the costs and trajectories are identical. (Time limits are 
 as for any planner: a job whose budget runs out is cut where the clock says. With budgets that
 do not bind, the outcome does not depend on N.)
 
-A job that raises in a worker, and a worker that dies, become a failed solver result (the
-stage records a failure with the reason, ``worker error: ...``); a dead worker is replaced.
+A job that raises (in a worker, or here when the planning process runs it itself) and a worker
+that dies become a failed solver result: the stage records a failure with the reason,
+``worker error: ...``; a dead worker is replaced. (With ``workers=1`` an exception reaches the
+caller, as it always did.)
 """
 
 from __future__ import annotations
