@@ -38,7 +38,7 @@ import logging
 import pickle
 from collections.abc import Iterator
 from dataclasses import dataclass
-from time import perf_counter
+from time import perf_counter, process_time
 from typing import Any
 
 import numpy as np
@@ -114,10 +114,13 @@ class JobStats:
     used: int = 0
     #: jobs a stage asked for before any worker had started them: run in the planning process
     local: int = 0
-    #: seconds spent on those
+    #: seconds spent on those (wall clock, and CPU)
     local_s: float = 0.0
+    local_cpu_s: float = 0.0
     #: seconds the planning process waited for a worker's job
     wait_s: float = 0.0
+    #: CPU seconds the workers spent on this run's jobs (used or not)
+    worker_cpu_s: float = 0.0
     #: jobs that raised in a worker (recorded as failures of their stage)
     errors: int = 0
     #: workers that died during the run (replaced)
@@ -158,12 +161,14 @@ class StageJobs:
                 self._used.add(key)
                 self.prefetch()
                 t0 = perf_counter()
+                c0 = process_time()
                 try:
                     result = run_motion_job(job, robot, scene)
                 except Exception as error:  # as a worker reports it (see the module docstring)
                     result = self._failed(job, f"{type(error).__name__}: {error}")
                     self.stats.errors += 1
                 self.stats.local_s += perf_counter() - t0
+                self.stats.local_cpu_s += process_time() - c0
                 self._collect(timeout=0.0)
                 return result
             self.prefetch()
@@ -209,6 +214,7 @@ class StageJobs:
             if key is None:
                 continue  # a job of an earlier run
             self._inflight_keys.discard(key)
+            self.stats.worker_cpu_s += outcome.cpu_s
             if outcome.error is not None:
                 self.stats.errors += 1
                 logger.warning("stage job failed in a worker: %s", outcome.error)

@@ -85,6 +85,8 @@ class JobOutcome:
     job_id: int
     result: Any = None
     error: str | None = None
+    #: CPU seconds the worker spent on the job
+    cpu_s: float = 0.0
 
 
 def run_motion_job(job: MotionJob, robot: Any, scene: Scene) -> Any:
@@ -294,15 +296,15 @@ class WorkerPool:
             if w.conn not in ready:
                 continue
             try:
-                kind, job_id, payload = w.conn.recv()
+                kind, job_id, payload, cpu = w.conn.recv()
             except (EOFError, OSError):
                 outcomes.append(self._replace_dead(w))
                 continue
             w.job = None
             if kind == "done":
-                outcomes.append(JobOutcome(job_id, result=payload))
+                outcomes.append(JobOutcome(job_id, result=payload, cpu_s=cpu))
             else:
-                outcomes.append(JobOutcome(job_id, error=str(payload)))
+                outcomes.append(JobOutcome(job_id, error=str(payload), cpu_s=cpu))
         return outcomes
 
     def _replace_dead(self, worker: _Worker) -> JobOutcome:

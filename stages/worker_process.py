@@ -7,13 +7,14 @@ and answers on ``FD_OUT`` (pickled tuples, :mod:`multiprocessing.connection` fra
   config_path, error or None)``;
 - ``("scene", scene_id, value)``: keep a scene (:func:`stages.worker_pool.scene_to_value`);
 - ``("job", job_id, MotionJob, scene_id)``: run it; answers ``("done", job_id, result)`` or
-  ``("error", job_id, "ExceptionType: message")``;
+  ``("error", job_id, "ExceptionType: message")``, each with the job's CPU seconds last;
 - ``("stop",)``, or the pool's end of the pipe closing: exit.
 """
 
 from __future__ import annotations
 
 import sys
+import time
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -49,15 +50,18 @@ def serve(inbox: Connection, outbox: Connection) -> None:
             scenes[message[1]] = scene_from_value(message[2])
         elif kind == "job":
             job_id, job, scene_id = message[1], message[2], message[3]
+            t0 = time.process_time()
             try:
                 result = run_motion_job(job, robots[job.robot], scenes[scene_id])
             except Exception as error:  # a failure of the job, not of the worker
-                outbox.send(("error", job_id, f"{type(error).__name__}: {error}"))
+                cpu = time.process_time() - t0
+                outbox.send(("error", job_id, f"{type(error).__name__}: {error}", cpu))
             else:
+                cpu = time.process_time() - t0
                 try:
-                    outbox.send(("done", job_id, result))
+                    outbox.send(("done", job_id, result, cpu))
                 except Exception as error:  # e.g. a result that cannot be pickled
-                    outbox.send(("error", job_id, f"cannot send the result: {error}"))
+                    outbox.send(("error", job_id, f"cannot send the result: {error}", cpu))
 
 
 def main(argv: list[str]) -> int:

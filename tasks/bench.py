@@ -25,7 +25,11 @@ For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place`
   stage workers (``Task.plan(workers=N)``; each preceded by an untimed run that starts the
   pool and warms its workers), the runs alternated ``--repeat`` times and the median kept;
   ``workers_same_solutions``: whether every N gave the costs of the first N;
-  ``workers_jobs``: what the workers did in the last run of each N (stages.stage_jobs.JobStats).
+  ``workers_jobs``: what the workers did in the last run of each N (stages.stage_jobs.JobStats);
+  ``ten_solutions_cpu_s_workers_N``: the CPU seconds of the planning process over the whole
+  pipeline call (median) and ``ten_solutions_worker_cpu_s_workers_N`` the workers' CPU seconds
+  on the run's jobs: on a machine that others load, the wall-clock figures say little, these
+  say where the work went (the planning process's share is the part that stays serial).
   Issue 20's target: pick_pour_place ``ten_solutions_s_workers_2`` <= 0.6 x
   ``ten_solutions_s_workers_1`` on a 2-core machine.
 
@@ -80,21 +84,29 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
     from tasks.pipeline import run_pipeline
 
     times: dict[int, list[float]] = {n: [] for n in workers}
+    cpu: dict[int, list[float]] = {n: [] for n in workers}
+    worker_cpu: dict[int, list[float]] = {n: [] for n in workers}
     costs: dict[int, list[float]] = {}
     jobs: dict[str, Any] = {}
     for n in workers:  # setup: the pool of n started, its workers warm
         run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
     for _ in range(repeat):
         for n in workers:  # alternated: a load that changes hits every N alike
+            c0 = time.process_time()
             run = run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
+            cpu[n].append(time.process_time() - c0)
             times[n].append(planning_s(run))
             costs[n] = list(run.result.costs)
             stats = run.result.jobs
             jobs[str(n)] = None if stats is None else stats.to_dict()
+            worker_cpu[n].append(0.0 if stats is None else stats.worker_cpu_s)
     out: dict[str, Any] = {
         f"ten_solutions_s_workers_{n}": statistics.median(times[n]) for n in workers
     }
     out.update({f"ten_solutions_runs_s_workers_{n}": times[n] for n in workers})
+    for n in workers:
+        out[f"ten_solutions_cpu_s_workers_{n}"] = statistics.median(cpu[n])
+        out[f"ten_solutions_worker_cpu_s_workers_{n}"] = statistics.median(worker_cpu[n])
     first = costs[workers[0]]
     out["workers_same_solutions"] = all(costs[n] == first for n in workers)
     out["workers_jobs"] = jobs
@@ -215,7 +227,15 @@ def main(argv: list[str] | None = None) -> int:
                 f"{n} worker(s) {f[f'ten_solutions_s_workers_{n}']:.2f} s" for n in workers
             )
             same = "same" if f["workers_same_solutions"] else "DIFFERENT"
-            print(f"{name}: 10 solutions with {per} (median of {args.repeat}); {same} solutions")
+            cpus = ", ".join(
+                f"{n}: {f[f'ten_solutions_cpu_s_workers_{n}']:.2f} + "
+                f"{f[f'ten_solutions_worker_cpu_s_workers_{n}']:.2f}"
+                for n in workers
+            )
+            print(
+                f"{name}: 10 solutions with {per} (median of {args.repeat}); {same} solutions; "
+                f"CPU s, planning process + workers: {cpus}"
+            )
     if args.json:
         print(json.dumps({"warm_up_s": warm.seconds, "tasks": figures}))
     return 0
