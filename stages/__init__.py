@@ -38,6 +38,7 @@ from stages.stage import InitProblem as InitProblem
 from stages.stage import Stage as Stage
 from stages.stage import StageTreeError as StageTreeError
 from stages.stage import StopReason as StopReason
+from stages.stage_jobs import JobStats as JobStats
 from stages.task import PlanResult as PlanResult
 from stages.task import Task as Task
 from stages.trajectory import JointTrajectory as JointTrajectory
@@ -63,6 +64,7 @@ __all__ = [
     "InitProblem",
     "Interface",
     "InterfaceState",
+    "JobStats",
     "JointTrajectory",
     "LambdaCost",
     "LimitSolutions",
