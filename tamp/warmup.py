@@ -137,6 +137,21 @@ def _exercise(robot) -> None:
         held_checker = checker_for(robot, held_scene)
         held_checker.is_valid(q0)
         held_checker.check_motion(q0, q1, continuous=True)
+        # the stages pass their states' joint vectors, which are read-only: numba compiles
+        # those as signatures of their own (they were compiled inside the first plan's clock)
+        f0, f1 = _frozen(q0), _frozen(q1)
+        checker.is_valid_batch(_frozen(samples))
+        checker.check_motion(f0, f1)
+        checker.check_motion(f0, f1, continuous=True)
+        held_checker.check_motion(f0, f1, continuous=True)
+        cartesian_relative(robot, checker, f0, direction=(0.0, 0.0, -1.0), distance=0.03)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``a`` (as a state's joint vector is)."""
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
 
 
 def _shortcut(checker, group: str, q0: np.ndarray) -> None:
