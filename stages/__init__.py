@@ -39,6 +39,7 @@ from stages.stage import Stage as Stage
 from stages.stage import StageTreeError as StageTreeError
 from stages.stage import StopReason as StopReason
 from stages.stage_jobs import JobStats as JobStats
+from stages.stage_jobs import MotionReuse as MotionReuse
 from stages.task import PlanResult as PlanResult
 from stages.task import Task as Task
 from stages.trajectory import JointTrajectory as JointTrajectory
@@ -71,6 +72,7 @@ __all__ = [
     "Marker",
     "Merger",
     "MonitoringGenerator",
+    "MotionReuse",
     "ParallelContainer",
     "PassThrough",
     "PathLength",

@@ -447,10 +447,20 @@ class Stage:
             seed,
             opts,
         )
+        reuse = getattr(task, "_reuse", None)
+        if reuse is not None:
+            reuse_key = reuse.key(self.path, solver, state, goal, group, opts)
+            found = reuse.get(reuse_key)
+            if found is not None:
+                return found
         jobs = getattr(task, "_jobs", None)
         if jobs is None:
-            return run_motion_job(job, robot, state.scene)
-        return jobs.result(self, key, job, robot, state.scene)
+            result = run_motion_job(job, robot, state.scene)
+        else:
+            result = jobs.result(self, key, job, robot, state.scene)
+        if reuse is not None:
+            reuse.keep(reuse_key, result)
+        return result
 
     def motion_robot(self) -> Any:
         """The robot model (tamp.core.robot_model.RobotModel) whose motions this stage plans

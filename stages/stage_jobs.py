@@ -46,7 +46,7 @@ import numpy as np
 from stages.properties import PropertyMap
 from stages.worker_pool import JobOutcome, MotionJob, WorkerPool, run_motion_job
 
-__all__ = ["JobStats", "StageJobs", "job_identity"]
+__all__ = ["JobStats", "MotionReuse", "StageJobs", "job_identity"]
 
 logger = logging.getLogger(__name__)
 
@@ -72,6 +72,58 @@ def job_identity(
     h.update(pickle.dumps((goal, options), protocol=5))
     key = h.digest()
     return key, int.from_bytes(key[:8], "little") >> 1
+
+
+class MotionReuse:
+    """Successful motion-planning results kept across planning runs of different stage trees
+    (the pipeline's feedback rounds): a stage that asks for the same motion as a stage of an
+    earlier run (the same path in the tree, the same solver and options, start joint vector,
+    scene, goal and group) gets that run's result instead of planning it again. When a new
+    symbolic plan shares its first actions with a plan that failed, the stages of those actions
+    have the same paths and inputs, so their motions are not solved again.
+
+    Only successes are kept: a failure may come from its budget, and a later run may have more.
+    A result is the same object in both runs (stages do not change a result they receive). The
+    key holds no seed and no stage id: the inputs alone decide what the motion is, so a run that
+    reuses gives what it would have planned itself up to the solver's random draws (the same
+    draws, as the seed comes from the same inputs, when the stage trees agree before it)."""
+
+    def __init__(self) -> None:
+        self._results: dict[bytes, Any] = {}
+        #: results handed out again, and results kept
+        self.hits = 0
+        self.kept = 0
+
+    @staticmethod
+    def key(
+        path: str,
+        solver: Any,
+        state: Any,
+        goal: Any,
+        group: str,
+        options: tuple[tuple[str, Any], ...],
+    ) -> bytes:
+        """The key of a motion: the stage's path, the solver (its class and settings), the start
+        joint vector, the scene's collision signature, the goal, the group and the options."""
+        h = hashlib.blake2b(digest_size=20)
+        h.update(f"{path}:{group}:".encode())
+        h.update(pickle.dumps((solver, goal, options), protocol=5))
+        h.update(np.ascontiguousarray(state.q, dtype=float).tobytes())
+        h.update(repr(state.scene.collision_signature()).encode())
+        return h.digest()
+
+    def get(self, key: bytes) -> Any:
+        """The kept result for ``key``, or None."""
+        found = self._results.get(key)
+        if found is not None:
+            self.hits += 1
+        return found
+
+    def keep(self, key: bytes, result: Any) -> None:
+        """Keep ``result`` under ``key`` when it is a success."""
+        if result and key not in self._results:
+            self._results[key] = result
+            self.kept += 1
 
 
 class _Captured(BaseException):

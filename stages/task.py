@@ -34,7 +34,7 @@ from stages.stage import (
     _learn_step_costs,
     _StopPlanning,
 )
-from stages.stage_jobs import JobStats, StageJobs
+from stages.stage_jobs import JobStats, MotionReuse, StageJobs
 from tamp.core.gc_pause import pause_gc as _pause_gc
 from tamp.errors import InputError
 
@@ -100,6 +100,8 @@ class Task(SerialContainer):
         self._seed = 0
         #: the run's jobs in worker processes (plan(workers > 1)), else None
         self._jobs: StageJobs | None = None
+        #: motions kept across runs (plan(reuse=...)), else None
+        self._reuse: MotionReuse | None = None
         #: every solution and failure of the run; stages append theirs (see Stage._store)
         self._all: list[Solution] = []
         self._task_callbacks: list[Callable[[Solution], None]] = []
@@ -143,6 +145,7 @@ class Task(SerialContainer):
         seed: int = 0,
         pause_gc: bool = True,
         workers: int = 1,
+        reuse: MotionReuse | None = None,
     ) -> PlanResult:
         """Plan from scratch.
 
@@ -152,7 +155,10 @@ class Task(SerialContainer):
         cyclic garbage collector while planning (see docs/stages.md; it halves the framework's
         own overhead); ``workers``: processes that run the stages' motion planning (1: none,
         all of it here; N > 1: a pool of N, started once per process and kept, see
-        stages.stage_jobs: the same seed gives the same solutions for any N). Raises
+        stages.stage_jobs: the same seed gives the same solutions for any N); ``reuse``: a
+        :class:`~stages.stage_jobs.MotionReuse` kept across runs of different trees, whose
+        successful motions a stage with the same path and inputs takes instead of planning
+        them again (the pipeline's feedback rounds pass one). Raises
         StageTreeError for a tree that cannot be planned, InputError for bad arguments.
         """
         if max_solutions is not None and (
@@ -174,8 +180,12 @@ class Task(SerialContainer):
         # (a planning run builds one large web of states and solutions that point at each
         # other; the collector would traverse all of it again and again: about half the
         # framework's own time in the stage benchmark)
-        with _pause_gc() if pause_gc else _NoPause():
-            return self._plan(max_solutions, timeout, seed, workers)
+        self._reuse = reuse
+        try:
+            with _pause_gc() if pause_gc else _NoPause():
+                return self._plan(max_solutions, timeout, seed, workers)
+        finally:
+            self._reuse = None
 
     def _plan(
         self, max_solutions: int | None, timeout: float | None, seed: int, workers: int
