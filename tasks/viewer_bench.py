@@ -63,7 +63,7 @@ def _plan_files(names: list[str], folder: Path) -> list[Path]:
 
 
 def _page_ready(path: Path, robot: Any, page: Any) -> float:
-    from stages.record import read_solution_file
+    from tamp.solution_file import read_solution_file
     from web_viewer.app import Viewer
     from web_viewer.browser import sync, wait_for_client
 
@@ -106,7 +106,7 @@ def measure_viewer(paths: list[Path], *, files: int = 100, starts: int = 4) -> d
     the one started and played; ``files`` loads cycle through all of them)."""
     import viser  # noqa: F401  (imported before any clock: not part of a server start)
 
-    from stages.record import read_solution_file
+    from tamp.solution_file import read_solution_file
     from web_viewer.app import Viewer
     from web_viewer.browser import open_browser, sync, wait_for_client
     from web_viewer.physics import read_physics

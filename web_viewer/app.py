@@ -1,6 +1,6 @@
 """The viser application: a solution file in the browser, as an inspector.
 
-:class:`Viewer` serves one :class:`~stages.record.SolutionFile` on ``127.0.0.1``: the robot
+:class:`Viewer` serves one :class:`~tamp.solution_file.SolutionFile` on ``127.0.0.1``: the robot
 (its visual meshes, posed by forward kinematics), the scene objects (attached ones follow
 their link), the markers (each kind with a toggle), and a control panel with:
 
@@ -43,11 +43,10 @@ from typing import Any
 
 import numpy as np
 
-from stages.record import SolutionFile, SolutionRecord, StageRecord
-from stages.trajectory import Marker
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder, Mesh, Sphere
 from tamp.core.transforms import pose_to_xyz_wxyz
+from tamp.solution_file import Marker, SolutionFile, SolutionRecord, StageRecord
 from web_viewer.inspector import (
     MARKER_CATEGORIES,
     SORT_KEYS,
@@ -295,7 +294,7 @@ class Viewer:
     port makes viser try the next ones).
 
     ``robot`` is the loaded robot model (default: loaded from the file's robot config, see
-    :meth:`~stages.record.RobotInfo.load`); ``autoplay`` starts playing at once;
+    :meth:`~tamp.solution_file.RobotInfo.load`); ``autoplay`` starts playing at once;
     ``environment_map`` turns on image-based lighting and ``shadows`` shadow casting (both
     look nicer with a GPU and cost seconds per frame in a software-rendering browser, so both
     are off by default). ``physics`` maps solution ids to their physics replay (see

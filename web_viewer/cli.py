@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None, *, stop: threading.Event | None = None) 
     if not 0 <= args.port <= 65535:
         print(f"tamp view: error: --port must be in 0..65535, got {args.port}", file=sys.stderr)
         return 2
-    from stages.record import read_solution_file
+    from tamp.solution_file import read_solution_file
 
     try:
         solution_file = read_solution_file(args.file)

@@ -1,5 +1,5 @@
 """The stage inspector's model: a stage's own solutions and failures, why a failure failed,
-and what kind each marker is. Pure functions over a :class:`~stages.record.SolutionFile`
+and what kind each marker is. Pure functions over a :class:`~tamp.solution_file.SolutionFile`
 (nothing here talks to viser).
 
 - :func:`stage_entries` lists what a stage made that the file holds: for a leaf stage, each of
@@ -25,8 +25,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from stages.record import Segment, SolutionFile, SolutionRecord, StageRecord
-from stages.trajectory import Marker
+from tamp.solution_file import Marker, Segment, SolutionFile, SolutionRecord, StageRecord
 
 __all__ = [
     "MARKER_CATEGORIES",

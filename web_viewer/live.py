@@ -23,12 +23,8 @@ import webbrowser
 from pathlib import Path
 from typing import Any
 
-from stages.record import (
-    SolutionFile,
-    parse_solution_document,
-    read_solution_file,
-    solution_document,
-)
+from stages.record import solution_document
+from tamp.solution_file import SolutionFile, parse_solution_document, read_solution_file
 from web_viewer.physics import read_physics
 
 __all__ = ["LiveView"]

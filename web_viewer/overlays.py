@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from stages.record import SolutionFile, SolutionRecord
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder, Mesh, Sphere
 from tamp.core.transforms import pose_to_xyz_wxyz
+from tamp.solution_file import SolutionFile, SolutionRecord
 from web_viewer.inspector import colliding_pairs, failure_kind
 from web_viewer.meshes import robot_visuals, shape_mesh
 from web_viewer.playback import RobotPoser, Timeline, object_poses

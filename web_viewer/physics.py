@@ -12,11 +12,11 @@ A solution of a solution file may carry a ``physics`` block (written by ``tamp p
 ``t`` are sample times (s) from the solution's start, increasing; each object has one pose per
 ``t`` (world frame, metres, quaternion ``wxyz``); each container's liquid has, per ``t``, the
 centres of its spheres (world frame, m). :func:`parse_physics` validates one block (an error
-names the JSON path and what was expected, as :mod:`stages.record` does);
+names the JSON path and what was expected, as :mod:`tamp.solution_file` does);
 :func:`read_physics` reads every solution's block from a file, by solution id.
 
-Until ``stages.record`` reads the block itself, this module reads it from the raw JSON; a
-:class:`~stages.record.SolutionRecord` that has a ``physics`` attribute is preferred
+Until ``tamp.solution_file`` reads the block itself, this module reads it from the raw JSON; a
+:class:`~tamp.solution_file.SolutionRecord` that has a ``physics`` attribute is preferred
 (:func:`physics_of`).
 """
 
@@ -252,7 +252,7 @@ def read_physics(path: str | Path) -> dict[int, PhysicsRecord]:
 def physics_of(solution: Any, table: Mapping[int, PhysicsRecord]) -> PhysicsRecord | None:
     """The physics of ``solution``: ``table[solution.id]`` (what :func:`read_physics` read
     from the file), else the record's own ``physics`` attribute when it carries one
-    (:mod:`stages.record` reads the block too: its value is converted once and kept), else
+    (:mod:`tamp.solution_file` reads the block too: its value is converted once and kept), else
     None."""
     found = table.get(getattr(solution, "id", -1))
     if found is not None:

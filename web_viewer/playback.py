@@ -1,6 +1,6 @@
 """What the viewer shows at time t: the pure model behind the playback controls.
 
-A :class:`Timeline` plays one solution of a :class:`~stages.record.SolutionFile`: its segments
+A :class:`Timeline` plays one solution of a :class:`~tamp.solution_file.SolutionFile`: its segments
 one after the other from t = 0 s, each trajectory for its duration, scene changes and single
 states taking no time. :meth:`Timeline.frame_at` gives the :class:`Frame` shown at time ``t``:
 the full joint vector and the scene.
@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stages.record import Segment, SolutionFile, SolutionRecord
 from tamp.core.scene import Scene
 from tamp.errors import InputError
+from tamp.solution_file import Segment, SolutionFile, SolutionRecord
 
 __all__ = ["Frame", "RobotPoser", "Timeline", "object_poses"]
 
