@@ -1,4 +1,4 @@
-"""``tamp bench viewer [--tasks a,b] [--files N] [--json]``: the web viewer's speed and memory.
+"""``tamp bench viewer [--tasks a,b] [--files N] [--mesh-detail D] [--json]``: viewer speed, memory.
 
 Solution files are planned first (``pick_pour_place`` and ``cluttered_pick`` by default; not
 timed), then, with headless Chromium (Debian's ``chromium`` through playwright) as the client:
@@ -9,6 +9,13 @@ timed), then, with headless Chromium (Debian's ``chromium`` through playwright) 
   first start in the process is the figure; ``page_ready_warm_s`` is the median of the next
   starts; ``page_ready_empty_viser_s`` the same for an empty viser server, the floor that the
   browser and the machine set (a baseline measured in the same run).
+  ``page_ready_breakdown`` splits the first start into ``server_s`` (``Viewer(...)``: viser's
+  server, the robot meshes, the scene and panel messages queued), ``page_s`` (the page and
+  its scripts loaded), ``connect_s`` (the client bundle started and its websocket connected)
+  and ``sync_s`` (the scene and panel received, parsed and rendered), and gives the CPU
+  seconds that the browser's processes (``browser_cpu_s``) and the server
+  (``server_cpu_s``) spent: on a shared machine wall-clock figures follow the load, CPU
+  seconds much less. ``page_ready_empty_breakdown`` is the same for the empty server.
 - ``frame_update_ms``: server time of one playback frame (``Viewer.set_time``: forward
   kinematics, robot and object poses, time slider), the median over the frames of the best
   solution at 30 frames per second with the browser connected; ``frame_update_p95_ms`` too.
@@ -27,6 +34,7 @@ import argparse
 import gc
 import json
 import logging
+import os
 import statistics
 import sys
 import tempfile
@@ -62,24 +70,83 @@ def _plan_files(names: list[str], folder: Path) -> list[Path]:
     return out
 
 
-def _page_ready(path: Path, robot: Any, page: Any) -> float:
+def _cpu_seconds() -> tuple[float, float]:
+    """CPU seconds (user + system) used so far by this process and by all its descendants
+    (the browser's processes), from /proc; (0, 0) where /proc is missing."""
+    tick = os.sysconf("SC_CLK_TCK")
+    parents: dict[int, int] = {}
+    used: dict[int, float] = {}
+    try:
+        pids = [int(p) for p in os.listdir("/proc") if p.isdigit()]
+    except OSError:
+        return 0.0, 0.0
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as stat:
+                text = stat.read()
+        except OSError:  # the process ended meanwhile
+            continue
+        fields = text[text.rindex(")") + 2 :].split()
+        parents[pid] = int(fields[1])
+        used[pid] = (int(fields[11]) + int(fields[12])) / tick
+    me = os.getpid()
+    children: dict[int, list[int]] = {}
+    for pid, parent in parents.items():
+        children.setdefault(parent, []).append(pid)
+    below, todo = 0.0, list(children.get(me, []))
+    while todo:
+        pid = todo.pop()
+        below += used.get(pid, 0.0)
+        todo.extend(children.get(pid, []))
+    return used.get(me, 0.0), below
+
+
+class _Stopwatch:
+    """Wall-clock laps (s) and the CPU seconds of the server and the browser since start."""
+
+    def __init__(self) -> None:
+        self.cpu0 = _cpu_seconds()
+        self.t0 = self.last = time.perf_counter()
+        self.laps: dict[str, float] = {}
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.laps[name] = now - self.last
+        self.last = now
+
+    def result(self) -> dict[str, float]:
+        server, browser = _cpu_seconds()
+        out = {"total_s": self.last - self.t0, **self.laps}
+        out["server_cpu_s"] = server - self.cpu0[0]
+        out["browser_cpu_s"] = browser - self.cpu0[1]
+        return out
+
+
+def _page_ready(path: Path, robot: Any, page: Any, detail: float) -> dict[str, float]:
+    """One start of the viewer of ``path`` until the scene is synced in ``page``: the total
+    and its parts (see the module docstring), in seconds."""
     from tamp.solution_file import read_solution_file
     from web_viewer.app import Viewer
     from web_viewer.browser import sync, wait_for_client
 
     file = read_solution_file(path)
-    t0 = time.perf_counter()
-    viewer = Viewer(file, port=0, robot=robot)
+    watch = _Stopwatch()
+    viewer = Viewer(file, port=0, robot=robot, mesh_detail=detail)
     try:
+        watch.lap("server_s")
         page.goto(viewer.url)
-        sync(wait_for_client(viewer))
-        return time.perf_counter() - t0
+        watch.lap("page_s")
+        client = wait_for_client(viewer)
+        watch.lap("connect_s")
+        sync(client)
+        watch.lap("sync_s")
+        return watch.result()
     finally:
         viewer.close()
         page.goto("about:blank")
 
 
-def _page_ready_empty(page: Any) -> float:
+def _page_ready_empty(page: Any) -> dict[str, float]:
     """The same start-to-synced time for an empty viser server: the floor that the browser
     and the machine set (the page's scripts, the websocket, one render), measured in the same
     run as a baseline."""
@@ -87,42 +154,56 @@ def _page_ready_empty(page: Any) -> float:
 
     from web_viewer.browser import sync
 
-    t0 = time.perf_counter()
+    watch = _Stopwatch()
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
+        watch.lap("server_s")
         page.goto(f"http://127.0.0.1:{server.get_port()}/")
+        watch.lap("page_s")
         deadline = time.monotonic() + 60.0
         while not server.get_clients() and time.monotonic() < deadline:
             time.sleep(0.02)
+        watch.lap("connect_s")
         sync(next(iter(server.get_clients().values())))
-        return time.perf_counter() - t0
+        watch.lap("sync_s")
+        return watch.result()
     finally:
         server.stop()
         page.goto("about:blank")
 
 
-def measure_viewer(paths: list[Path], *, files: int = 100, starts: int = 4) -> dict[str, Any]:
+def measure_viewer(
+    paths: list[Path], *, files: int = 100, starts: int = 4, mesh_detail: float | None = None
+) -> dict[str, Any]:
     """The figures (see the module docstring) for the solution files ``paths`` (the first is
-    the one started and played; ``files`` loads cycle through all of them)."""
+    the one started and played; ``files`` loads cycle through all of them). ``mesh_detail``
+    is the share of the robot meshes' triangles drawn (None: the viewer's default)."""
     import viser  # noqa: F401  (imported before any clock: not part of a server start)
 
     from tamp.solution_file import read_solution_file
     from web_viewer.app import Viewer
     from web_viewer.browser import open_browser, sync, wait_for_client
+    from web_viewer.meshes import DETAIL
     from web_viewer.physics import read_physics
 
+    detail = DETAIL if mesh_detail is None else float(mesh_detail)
     first = read_solution_file(paths[0])
     robot = first.robot.load()
     figures: dict[str, Any] = {}
     with open_browser() as page:
         empty = [_page_ready_empty(page) for _ in range(2)]
-        figures["page_ready_empty_viser_s"] = min(empty)
-        ready = [_page_ready(paths[0], robot, page) for _ in range(starts)]
+        best = min(empty, key=lambda e: e["total_s"])
+        figures["page_ready_empty_viser_s"] = best["total_s"]
+        figures["page_ready_empty_breakdown"] = best
+        runs = [_page_ready(paths[0], robot, page, detail) for _ in range(starts)]
+        ready = [r["total_s"] for r in runs]
         figures["page_ready_s"] = ready[0]
         figures["page_ready_warm_s"] = statistics.median(ready[1:]) if starts > 1 else ready[0]
         figures["page_ready_runs_s"] = ready
+        figures["page_ready_breakdown"] = runs[0]
+        figures["page_ready_browser_cpu_s"] = [r["browser_cpu_s"] for r in runs]
 
-        viewer = Viewer(first, port=0, robot=robot)
+        viewer = Viewer(first, port=0, robot=robot, mesh_detail=detail)
         try:
             page.goto(viewer.url)
             client = wait_for_client(viewer)
@@ -172,6 +253,7 @@ def measure_viewer(paths: list[Path], *, files: int = 100, starts: int = 4) -> d
             figures["load_file_ms"] = statistics.median(load_s) * 1000.0
         finally:
             viewer.close()
+    figures["mesh_detail"] = detail
     figures["targets"] = TARGETS
     figures["met"] = {k: figures[k] <= v for k, v in TARGETS.items()}
     return figures
@@ -182,10 +264,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tasks", default=",".join(DEFAULT_TASKS), help="comma-separated specs")
     parser.add_argument("--file", type=Path, action="append", help="use this solution file")
     parser.add_argument("--files", type=int, default=100, help="files to load in one server")
+    parser.add_argument(
+        "--mesh-detail",
+        type=float,
+        default=None,
+        help="share of the robot meshes' triangles drawn, in (0, 1] (default: the viewer's)",
+    )
     parser.add_argument("--json", action="store_true", help="end with one JSON line of figures")
     args = parser.parse_args(argv)
     if args.files < 1:
         parser.error(f"--files must be >= 1, got {args.files}")
+    if args.mesh_detail is not None and not 0.0 < args.mesh_detail <= 1.0:
+        parser.error(f"--mesh-detail must be in (0, 1], got {args.mesh_detail}")
     logging.getLogger().setLevel(logging.WARNING)
     from web_viewer.browser import chromium_path
 
@@ -207,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
             paths = _plan_files(names, Path(folder))
             spent = time.perf_counter() - t0
             print(f"planned {len(paths)} solution file(s) in {spent:.1f} s (not timed)")
-        f = measure_viewer(paths, files=args.files)
+        f = measure_viewer(paths, files=args.files, mesh_detail=args.mesh_detail)
     print(
         f"page ready {f['page_ready_s']:.2f} s (first start; next starts "
         f"{f['page_ready_warm_s']:.2f} s; an empty viser page "
@@ -217,6 +307,16 @@ def main(argv: list[str] | None = None) -> int:
         f"({f['rss_after_first_mb']:.0f} -> {f['rss_after_last_mb']:.0f} MB, "
         f"{f['load_file_ms']:.0f} ms per load)"
     )
+    for name, key in (
+        ("first start", "page_ready_breakdown"),
+        ("empty", "page_ready_empty_breakdown"),
+    ):
+        b = f[key]
+        print(
+            f"  {name}: {b['total_s']:.2f} s = server {b['server_s']:.2f} + page "
+            f"{b['page_s']:.2f} + connect {b['connect_s']:.2f} + sync {b['sync_s']:.2f} s; "
+            f"CPU: browser {b['browser_cpu_s']:.2f} s, server {b['server_cpu_s']:.2f} s"
+        )
     print(
         "targets: "
         + ", ".join(

@@ -59,7 +59,7 @@ from web_viewer.inspector import (
     stage_label,
     stage_tree_markdown,
 )
-from web_viewer.meshes import glb_bytes, robot_visuals, shape_mesh
+from web_viewer.meshes import DETAIL, glb_bytes, robot_visuals, shape_mesh
 from web_viewer.overlays import COMPARE_GHOST, FailureOverlay, GhostRobot, add_shape, failure_view
 from web_viewer.physics import PhysicsRecord, physics_of
 from web_viewer.playback import Frame, RobotPoser, Timeline, object_poses
@@ -297,7 +297,9 @@ class Viewer:
     :meth:`~tamp.solution_file.RobotInfo.load`); ``autoplay`` starts playing at once;
     ``environment_map`` turns on image-based lighting and ``shadows`` shadow casting (both
     look nicer with a GPU and cost seconds per frame in a software-rendering browser, so both
-    are off by default). ``physics`` maps solution ids to their physics replay (see
+    are off by default). ``mesh_detail`` is the share of the robot meshes' triangles drawn, in
+    (0, 1] (default :data:`web_viewer.meshes.DETAIL`; 1: the meshes as they are, see
+    :func:`web_viewer.meshes.decimate`). ``physics`` maps solution ids to their physics replay (see
     :func:`web_viewer.physics.read_physics`). ``on_stop`` makes it a live view: a "Planning"
     panel with the planner's progress (:meth:`set_status`) and a Stop button that calls
     ``on_stop()``. The first solution is shown at t = 0. Call :meth:`close` (or use ``with``)
@@ -316,12 +318,15 @@ class Viewer:
         shadows: bool = False,
         physics: Mapping[int, PhysicsRecord] | None = None,
         on_stop: Callable[[], None] | None = None,
+        mesh_detail: float = DETAIL,
     ) -> None:
         import viser
 
         self.file = file
         self.physics: dict[int, PhysicsRecord] = dict(physics or {})
         self.robot = file.robot.load() if robot is None else robot
+        self.mesh_detail = float(mesh_detail)
+        visuals = robot_visuals(self.robot, detail=self.mesh_detail)  # before the server: checks
         self.poser = RobotPoser(self.robot)
         self._on_stop = on_stop
         self._lock = threading.RLock()
@@ -354,8 +359,10 @@ class Viewer:
 
         self.server = viser.ViserServer(host=host, port=port, label="tamp viewer", verbose=False)
         try:
-            self._build_scene()
-            self._failure = FailureOverlay(self.server, self.robot, self.poser)
+            self._build_scene(visuals)
+            self._failure = FailureOverlay(
+                self.server, self.robot, self.poser, detail=self.mesh_detail
+            )
             self._build_gui()
             self.select(0)
         except BaseException:
@@ -617,7 +624,7 @@ class Viewer:
 
     # ------------------------------------------------------------------ scene
 
-    def _build_scene(self) -> None:
+    def _build_scene(self, visuals: list[Any]) -> None:
         scene = self.server.scene
         scene.set_up_direction("+z")
         self.server.initial_camera.position = CAMERA_POSITION
@@ -646,7 +653,7 @@ class Viewer:
         )
         scene.add_frame("/robot", show_axes=False)
         self._joint_nodes: dict[int, Any] = {}
-        for k, part in enumerate(robot_visuals(self.robot)):
+        for k, part in enumerate(visuals):
             j = part.parent_joint
             if j not in self._joint_nodes:
                 self._joint_nodes[j] = scene.add_frame(f"/robot/joint{j}", show_axes=False)
@@ -802,7 +809,12 @@ class Viewer:
         self._compare_timeline = Timeline(self.file, self._compare)
         if self._compare_ghost is None:
             self._compare_ghost = GhostRobot(
-                self.server, self.robot, self.poser, "/compare_ghost", color=COMPARE_GHOST
+                self.server,
+                self.robot,
+                self.poser,
+                "/compare_ghost",
+                color=COMPARE_GHOST,
+                detail=self.mesh_detail,
             )
         self._gui_compare_text.content = compare_markdown(self.file, self.record, self._compare)
 

@@ -6,6 +6,14 @@ trimesh) or a primitive (box, cylinder, sphere), a ``placement`` in its parent j
 and a colour. A mesh that carries its own material or texture keeps it; otherwise it is
 painted in the URDF colour (``meshColor``).
 
+The viewer draws the robot from decimated meshes (:func:`decimate`, quadric edge collapse by
+``fast-simplification``, :data:`DETAIL` of the triangles kept): the Panda's visual meshes hold
+about 100,000 triangles, which cost a browser that renders in software (headless Chromium,
+a machine without a GPU) seconds to parse, upload and draw; at 20 % the arm looks much the same at
+the viewer's distances (docs/viewer.md shows both). The decimated mesh is kept on disk
+(:func:`mesh_cache_path`) with the colours sampled from a texture, so a later start reads it
+in milliseconds.
+
 Frames: :attr:`VisualPart.X_JG` is the geometry G in its parent joint J; metres.
 """
 
@@ -25,7 +33,16 @@ import numpy as np
 from tamp.core.shapes import Mesh
 from tamp.errors import InputError
 
-__all__ = ["VisualPart", "glb_bytes", "load_mesh", "robot_visuals", "shape_mesh"]
+__all__ = [
+    "DETAIL",
+    "VisualPart",
+    "decimate",
+    "glb_bytes",
+    "load_mesh",
+    "mesh_cache_path",
+    "robot_visuals",
+    "shape_mesh",
+]
 
 log = logging.getLogger(__name__)
 
@@ -125,8 +142,12 @@ def _plain(mesh):
     return mesh
 
 
-#: the ``format`` of a cached coloured mesh (see :func:`_visual_mesh`)
-MESH_CACHE_FORMAT = "tamp-viewer-mesh/1"
+#: the ``format`` of a cached robot visual mesh (see :func:`_visual_mesh`)
+MESH_CACHE_FORMAT = "tamp-viewer-mesh/2"
+#: the share of a robot visual mesh's triangles the viewer draws (see :func:`decimate`)
+DETAIL = 0.2
+#: a mesh with fewer triangles than this is drawn as it is
+MIN_FACES = 400
 
 
 def mesh_cache_path() -> Path:
@@ -136,37 +157,43 @@ def mesh_cache_path() -> Path:
     return base / "viewer"
 
 
-def _cache_file(path: str) -> tuple[Path, str]:
+def _cache_file(path: str, detail: float) -> tuple[Path, str]:
     st = os.stat(path)
-    key = f"{MESH_CACHE_FORMAT}|{path}|{st.st_size}|{st.st_mtime_ns}"
+    key = f"{MESH_CACHE_FORMAT}|{path}|{st.st_size}|{st.st_mtime_ns}|{detail:.6g}"
     return mesh_cache_path() / (hashlib.sha1(key.encode()).hexdigest() + ".npz"), key
 
 
-def _read_cached_colours(path: str):
-    """The coloured mesh cached for the textured mesh file ``path``, or None (no cache
-    entry, another key, or a file that cannot be read: it is made again)."""
+def _read_cached(path: str, detail: float):
+    """The mesh cached for the mesh file ``path`` at ``detail``, or None (no cache entry,
+    another key, or a file that cannot be read: it is made again)."""
     import trimesh
 
     try:
-        file, key = _cache_file(path)
+        file, key = _cache_file(path, detail)
         with np.load(file, allow_pickle=False) as data:
             if str(data["key"]) != key:
                 return None
+            colours = data["colors"]
             return trimesh.Trimesh(
                 vertices=data["vertices"],
                 faces=data["faces"],
-                vertex_colors=data["colors"],
+                vertex_colors=colours if len(colours) else None,
                 process=False,
             )
     except Exception:  # a missing or damaged entry: made again (numpy/zipfile raise many kinds)
         return None
 
 
-def _write_cached_colours(path: str, mesh) -> None:
-    """Keep the coloured mesh of ``path`` on disk (atomically); a folder that cannot be
-    written only costs the next start the conversion."""
+def _write_cached(path: str, detail: float, mesh) -> None:
+    """Keep the mesh made of ``path`` at ``detail`` on disk (atomically); a folder that
+    cannot be written only costs the next start the conversion."""
+    colours = (
+        np.asarray(mesh.visual.vertex_colors, dtype=np.uint8)
+        if getattr(mesh.visual, "kind", None) == "vertex"
+        else np.zeros((0, 4), dtype=np.uint8)
+    )
     try:
-        file, key = _cache_file(path)
+        file, key = _cache_file(path, detail)
         file.parent.mkdir(parents=True, exist_ok=True)
         fd, partial = tempfile.mkstemp(dir=file.parent, prefix=f".{file.name}.", suffix=".tmp")
         try:
@@ -176,7 +203,7 @@ def _write_cached_colours(path: str, mesh) -> None:
                     key=np.array(key),
                     vertices=np.asarray(mesh.vertices),
                     faces=np.asarray(mesh.faces),
-                    colors=np.asarray(mesh.visual.vertex_colors, dtype=np.uint8),
+                    colors=colours,
                 )
             os.chmod(partial, 0o644)  # mkstemp makes it private; the cache is for every user
             os.replace(partial, file)
@@ -188,40 +215,65 @@ def _write_cached_colours(path: str, mesh) -> None:
         log.debug("viewer mesh cache not written for %s: %s", path, error)
 
 
-def _textured(path: str) -> bool:
-    """Whether a mesh file names a texture (an OBJ whose material library has ``map_Kd``)."""
-    p = Path(path)
-    if p.suffix.lower() != ".obj":
-        return False
+def decimate(mesh, detail: float = DETAIL):
+    """``mesh`` (a ``trimesh.Trimesh``) with about ``detail`` (in (0, 1]) of its triangles,
+    at least :data:`MIN_FACES`, by quadric edge collapse (``fast-simplification``; Garland and
+    Heckbert 1997). Vertex colours follow: a kept vertex gets the mean colour of the vertices
+    collapsed into it. Returns ``mesh`` itself when there is nothing to remove, and (with a
+    warning) when ``fast-simplification`` is not installed."""
+    import trimesh
+
+    if not 0.0 < detail <= 1.0:
+        raise InputError(f"mesh detail must be in (0, 1], got {detail!r}")
+    faces = np.asarray(mesh.faces)
+    target = max(MIN_FACES, int(len(faces) * float(detail)))
+    if target >= len(faces):
+        return mesh
     try:
-        with p.open(encoding="utf-8", errors="replace") as handle:
-            libraries = [
-                line.split(None, 1)[1].strip() for line in handle if line.startswith("mtllib ")
-            ]
-        return any(
-            "map_Kd" in (p.parent / lib).read_text(encoding="utf-8", errors="replace")
-            for lib in libraries
-            if (p.parent / lib).is_file()
-        )
-    except OSError:
-        return False
+        import fast_simplification
+    except ImportError:
+        log.warning("fast-simplification is not installed: the robot is drawn at full detail")
+        return mesh
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    _, _, collapses = fast_simplification.simplify(
+        vertices, faces, target_count=target, return_collapses=True
+    )
+    points, triangles, mapping = fast_simplification.replay_simplification(
+        vertices, faces.astype(np.int64), collapses
+    )
+    colours = None
+    if getattr(mesh.visual, "kind", None) == "vertex":
+        source = np.asarray(mesh.visual.vertex_colors, dtype=float)
+        kept = mapping >= 0
+        total = np.zeros((len(points), source.shape[1]))
+        count = np.zeros(len(points))
+        np.add.at(total, mapping[kept], source[kept])
+        np.add.at(count, mapping[kept], 1.0)
+        colours = np.round(total / np.maximum(count, 1.0)[:, None]).astype(np.uint8)
+    return trimesh.Trimesh(
+        vertices=np.asarray(points, dtype=np.float64),
+        faces=np.asarray(triangles, dtype=np.int64),
+        vertex_colors=colours,
+        process=False,
+    )
 
 
 @functools.lru_cache(maxsize=128)
-def _visual_mesh(path: str, scale: tuple[float, ...]):
-    """A robot visual mesh, read once per process (do not change it: copy it).
+def _visual_mesh(path: str, scale: tuple[float, ...], detail: float = DETAIL):
+    """A robot visual mesh at ``detail`` (see :func:`decimate`), read once per process (do
+    not change it: copy it).
 
     A textured mesh becomes vertex colours sampled from its texture (a much lighter GLB for
     the browser). That conversion (trimesh reading the OBJ and its images, sampling) takes
-    about 2-3 s for the Panda, so its result is kept on disk (:func:`mesh_cache_path`, keyed
-    by the file's path, size and modification time) and a later start reads it in
-    milliseconds."""
+    about 2-3 s for the Panda and the decimation a few tenths, so the result is kept on disk
+    (:func:`mesh_cache_path`, keyed by the file's path, size and modification time and the
+    detail) and a later start reads it in milliseconds."""
     import trimesh
     from trimesh.visual import TextureVisuals
 
     if not Path(path).is_file():
         raise InputError(f"mesh file not found: {path}")
-    mesh = _read_cached_colours(path) if _textured(path) else None
+    mesh = _read_cached(path, detail)
     if mesh is None:
         loaded = _load_cached(path)
         if isinstance(loaded.visual, TextureVisuals):
@@ -233,9 +285,11 @@ def _visual_mesh(path: str, scale: tuple[float, ...]):
                 process=False,
             )
             mesh.merge_vertices()  # the UV seams split vertices; colours need no seams
-            _write_cached_colours(path, mesh)
         else:
             mesh = loaded.copy()
+        if detail < 1.0:
+            mesh = decimate(mesh, detail)
+        _write_cached(path, detail, mesh)
     s = np.asarray(scale, dtype=float).reshape(-1)
     if s.size == 1:
         s = np.repeat(s, 3)
@@ -260,20 +314,27 @@ def _primitive(geometry):
     return None
 
 
-def robot_visuals(robot, *, default_rgba=(0.92, 0.92, 0.92, 1.0)) -> list[VisualPart]:
-    """The visual parts of ``robot`` (a :class:`~tamp.core.robot_model.RobotModel`).
+def robot_visuals(
+    robot, *, default_rgba=(0.92, 0.92, 0.92, 1.0), detail: float = DETAIL
+) -> list[VisualPart]:
+    """The visual parts of ``robot`` (a :class:`~tamp.core.robot_model.RobotModel`), their
+    meshes at ``detail`` (the share of triangles kept, in (0, 1]; 1: as in the files; see
+    :func:`decimate`).
 
     A part whose mesh has no colours of its own is painted in its URDF colour, or in
     ``default_rgba`` when the URDF gives none. A part whose mesh cannot be read is left out
     with a warning (the viewer still works).
     """
+    detail = float(detail)
+    if not 0.0 < detail <= 1.0:
+        raise InputError(f"mesh detail must be in (0, 1], got {detail!r}")
     parts = []
     for g in robot.visual_model.geometryObjects:
         path = getattr(g, "meshPath", "") or ""
         if path and Path(path).is_file():
             scale = tuple(float(v) for v in np.asarray(g.meshScale, dtype=float).reshape(-1))
             try:
-                mesh = _visual_mesh(str(Path(path).resolve()), scale).copy()
+                mesh = _visual_mesh(str(Path(path).resolve()), scale, detail).copy()
             except InputError as error:
                 log.warning("robot %s: visual %s left out: %s", robot.name, g.name, error)
                 continue

@@ -28,7 +28,7 @@ from tamp.core.shapes import Box, Cylinder, Mesh, Sphere
 from tamp.core.transforms import pose_to_xyz_wxyz
 from tamp.solution_file import SolutionFile, SolutionRecord
 from web_viewer.inspector import colliding_pairs, failure_kind
-from web_viewer.meshes import robot_visuals, shape_mesh
+from web_viewer.meshes import DETAIL, robot_visuals, shape_mesh
 from web_viewer.playback import RobotPoser, Timeline, object_poses
 
 __all__ = ["FailureOverlay", "FailureView", "GhostRobot", "add_shape", "failure_view"]
@@ -92,7 +92,8 @@ def add_shape(
 class GhostRobot:
     """A translucent copy of ``robot`` under the scene node ``root``, hidden until
     :meth:`show`. Each visual part is drawn as its convex hull (light to send, and the shape
-    the collision checker uses)."""
+    the collision checker uses), made from the visual meshes at ``detail`` (see
+    :func:`web_viewer.meshes.robot_visuals`)."""
 
     def __init__(
         self,
@@ -103,6 +104,7 @@ class GhostRobot:
         *,
         color: tuple[int, int, int],
         opacity: float = 0.35,
+        detail: float = DETAIL,
     ) -> None:
         self.server = server
         self.robot = robot
@@ -115,7 +117,7 @@ class GhostRobot:
         self._joints: dict[int, Any] = {}
         self._parts: list[tuple[str, Any]] = []  # (link name, mesh handle)
         geometry = {g.name: g for g in robot.visual_model.geometryObjects}
-        for k, part in enumerate(robot_visuals(robot)):
+        for k, part in enumerate(robot_visuals(robot, detail=detail)):
             j = part.parent_joint
             if j not in self._joints:
                 self._joints[j] = scene.add_frame(f"{root}/joint{j}", show_axes=False)
@@ -347,10 +349,13 @@ class FailureOverlay:
     """Draws a :class:`FailureView` under the scene node ``/failure``; :meth:`clear` removes
     all of it (the ghost is kept, hidden, for the next failure)."""
 
-    def __init__(self, server: Any, robot: Any, poser: RobotPoser) -> None:
+    def __init__(
+        self, server: Any, robot: Any, poser: RobotPoser, *, detail: float = DETAIL
+    ) -> None:
         self.server = server
         self.robot = robot
         self.poser = poser
+        self.detail = detail
         self._ghost: GhostRobot | None = None
         self._handles: list[Any] = []
         self.view: FailureView | None = None
@@ -359,7 +364,12 @@ class FailureOverlay:
     def ghost(self) -> GhostRobot:
         if self._ghost is None:
             self._ghost = GhostRobot(
-                self.server, self.robot, self.poser, "/failure_ghost", color=FAILED_GHOST
+                self.server,
+                self.robot,
+                self.poser,
+                "/failure_ghost",
+                color=FAILED_GHOST,
+                detail=self.detail,
             )
         return self._ghost
 

@@ -1,0 +1,80 @@
+"""Decimated robot meshes: fewer triangles, the same shape and colours, kept on disk."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from tamp.errors import InputError
+from web_viewer import meshes
+from web_viewer.meshes import MIN_FACES, decimate, robot_visuals
+
+
+def _coloured_sphere() -> trimesh.Trimesh:
+    """A unit icosphere (5120 faces), red above z = 0 and blue below."""
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    colours = np.where(sphere.vertices[:, 2:3] > 0.0, [[255, 0, 0, 255]], [[0, 0, 255, 255]])
+    return trimesh.Trimesh(
+        sphere.vertices, sphere.faces, vertex_colors=colours.astype(np.uint8), process=False
+    )
+
+
+def test_decimate_keeps_the_share_of_triangles_and_the_shape():
+    """A fifth of a sphere's triangles remain, every vertex still on the sphere (1 %)."""
+    sphere = _coloured_sphere()
+
+    small = decimate(sphere, 0.2)
+
+    assert len(small.faces) <= 0.2 * len(sphere.faces) * 1.05
+    assert len(small.faces) >= 0.2 * len(sphere.faces) * 0.8
+    radii = np.linalg.norm(small.vertices, axis=1)
+    assert np.all(np.abs(radii - 1.0) < 0.01)
+
+
+def test_decimate_carries_the_vertex_colours():
+    """Vertices well above the equator stay red, well below stay blue."""
+    small = decimate(_coloured_sphere(), 0.2)
+
+    colours = np.asarray(small.visual.vertex_colors)
+    z = small.vertices[:, 2]
+    assert np.all(colours[z > 0.2][:, :3] == [255, 0, 0])
+    assert np.all(colours[z < -0.2][:, :3] == [0, 0, 255])
+
+
+def test_decimate_leaves_small_meshes_and_refuses_a_bad_detail():
+    """A mesh below MIN_FACES is returned as it is; a detail outside (0, 1] is an error."""
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+
+    assert len(box.faces) < MIN_FACES
+    assert decimate(box, 0.1) is box
+    with pytest.raises(InputError, match="detail"):
+        decimate(box, 0.0)
+    with pytest.raises(InputError, match="detail"):
+        decimate(box, 1.5)
+
+
+def test_robot_visuals_are_decimated_once_and_read_back_from_disk(panda, tmp_path, monkeypatch):
+    """The Panda at detail 0.2: the same parts and colours as at full detail with at most a
+    fifth of the triangles (parts below MIN_FACES as they are); a second process start (the
+    in-memory cache cleared) reads the same meshes from the disk cache."""
+    monkeypatch.setenv("TAMP_CACHE_DIR", str(tmp_path))
+    meshes._visual_mesh.cache_clear()
+    try:
+        full = robot_visuals(panda, detail=1.0)
+        small = robot_visuals(panda, detail=0.2)
+        cached = list((tmp_path / "viewer").glob("*.npz"))
+        meshes._visual_mesh.cache_clear()
+        again = robot_visuals(panda, detail=0.2)
+    finally:
+        meshes._visual_mesh.cache_clear()
+
+    assert [p.name for p in full] == [p.name for p in small]
+    assert [p.rgba for p in full] == [p.rgba for p in small]
+    for f, s in zip(full, small, strict=True):
+        assert len(s.mesh.faces) <= max(MIN_FACES, 0.2 * len(f.mesh.faces) * 1.05)
+    assert sum(len(p.mesh.faces) for p in small) < 0.25 * sum(len(p.mesh.faces) for p in full)
+    assert len(cached) >= len(small)  # one entry per mesh file and detail
+    for s, a in zip(small, again, strict=True):
+        np.testing.assert_array_equal(s.mesh.faces, a.mesh.faces)
+        np.testing.assert_allclose(s.mesh.vertices, a.mesh.vertices)
