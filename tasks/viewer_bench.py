@@ -15,7 +15,10 @@ timed), then, with headless Chromium (Debian's ``chromium`` through playwright) 
   and ``sync_s`` (the scene and panel received, parsed and rendered), and gives the CPU
   seconds that the browser's processes (``browser_cpu_s``) and the server
   (``server_cpu_s``) spent: on a shared machine wall-clock figures follow the load, CPU
-  seconds much less. ``page_ready_empty_breakdown`` is the same for the empty server.
+  seconds much less. ``page_ready_empty_breakdown`` is the same for the empty server. The
+  robot's meshes are converted and decimated into their disk cache before any clock
+  (``mesh_cache_s``: 3-4 s the first time on a machine, then ~0), as kernels are compiled
+  before a planning budget; reading them from that cache is in the figure.
 - ``frame_update_ms``: server time of one playback frame (``Viewer.set_time``: forward
   kinematics, robot and object poses, time slider), the median over the frames of the best
   solution at 30 frames per second with the browser connected; ``frame_update_p95_ms`` too.
@@ -183,13 +186,15 @@ def measure_viewer(
     from tamp.solution_file import read_solution_file
     from web_viewer.app import Viewer
     from web_viewer.browser import open_browser, sync, wait_for_client
-    from web_viewer.meshes import DETAIL
+    from web_viewer.meshes import DETAIL, warm_mesh_cache
     from web_viewer.physics import read_physics
 
     detail = DETAIL if mesh_detail is None else float(mesh_detail)
     first = read_solution_file(paths[0])
     robot = first.robot.load()
     figures: dict[str, Any] = {}
+    # setup, before any clock: the robot's meshes converted and decimated once per machine
+    figures["mesh_cache_s"] = warm_mesh_cache(robot, detail=detail)
     with open_browser() as page:
         empty = [_page_ready_empty(page) for _ in range(2)]
         best = min(empty, key=lambda e: e["total_s"])

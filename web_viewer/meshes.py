@@ -42,6 +42,7 @@ __all__ = [
     "mesh_cache_path",
     "robot_visuals",
     "shape_mesh",
+    "warm_mesh_cache",
 ]
 
 log = logging.getLogger(__name__)
@@ -352,6 +353,20 @@ def robot_visuals(
         X_JG = np.array(g.placement.homogeneous)
         parts.append(VisualPart(g.name, int(g.parentJoint), X_JG, mesh, rgba))
     return parts
+
+
+def warm_mesh_cache(robot, *, detail: float = DETAIL) -> float:
+    """Make sure the disk cache (:func:`mesh_cache_path`) holds ``robot``'s visual meshes at
+    ``detail`` (the texture colours sampled and the meshes decimated: 3-4 s for the Panda the
+    first time on a machine, then nothing) and return the seconds it took. The meshes are not
+    kept in this process's memory, so the next :func:`robot_visuals` reads them from disk as a
+    new process would; a setup step, like compiling kernels, that a benchmark reports apart."""
+    import time
+
+    t0 = time.perf_counter()
+    robot_visuals(robot, detail=detail)
+    _visual_mesh.cache_clear()
+    return time.perf_counter() - t0
 
 
 def shape_mesh(shape: Mesh) -> object:

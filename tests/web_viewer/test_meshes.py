@@ -78,3 +78,23 @@ def test_robot_visuals_are_decimated_once_and_read_back_from_disk(panda, tmp_pat
     for s, a in zip(small, again, strict=True):
         np.testing.assert_array_equal(s.mesh.faces, a.mesh.faces)
         np.testing.assert_allclose(s.mesh.vertices, a.mesh.vertices)
+
+
+def test_warm_mesh_cache_fills_the_disk_cache_and_not_the_memory(panda, tmp_path, monkeypatch):
+    """After warm_mesh_cache the disk cache holds an entry per mesh file and none is held in
+    memory, so the next robot_visuals reads the disk as a new process would."""
+    monkeypatch.setenv("TAMP_CACHE_DIR", str(tmp_path))
+    meshes._visual_mesh.cache_clear()
+    try:
+        seconds = meshes.warm_mesh_cache(panda, detail=0.2)
+        held = meshes._visual_mesh.cache_info().currsize
+        entries = len(list((tmp_path / "viewer").glob("*.npz")))
+        parts = robot_visuals(panda, detail=0.2)
+    finally:
+        meshes._visual_mesh.cache_clear()
+
+    assert seconds >= 0.0
+    assert 0 == held
+    geometries = panda.visual_model.geometryObjects
+    assert entries == len({g.meshPath for g in geometries if g.meshPath})  # fingers share one
+    assert len(parts) == len(geometries)
