@@ -29,6 +29,10 @@ VIEWPORT = {"width": 1280, "height": 800}
 #: the control panel covers the right side; the 3D view is checked left of this column
 SCENE_COLUMNS = 900
 
+#: a safety stop for each wait on the browser (software WebGL on a loaded 2-core machine took
+#: over 30 s to return one frame); the waits end as soon as what they wait for happens
+SAFETY_S = 180.0
+
 
 def _chromium() -> str:
     path = shutil.which("chromium")
@@ -37,7 +41,7 @@ def _chromium() -> str:
     return path
 
 
-def _wait_for_client(viewer: Viewer, timeout: float = 30.0):
+def _wait_for_client(viewer: Viewer, timeout: float = SAFETY_S):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         clients = viewer.server.get_clients()
@@ -47,7 +51,7 @@ def _wait_for_client(viewer: Viewer, timeout: float = 30.0):
     raise AssertionError(f"no browser connected to {viewer.url} within {timeout} s")
 
 
-def _settled_screenshot(page, client, path: Path, timeout: float = 30.0) -> np.ndarray:
+def _settled_screenshot(page, client, path: Path, timeout: float = SAFETY_S) -> np.ndarray:
     """A screenshot once the browser has caught up with the server (a render request is
     answered after every earlier message) and two screenshots in a row agree (meshes are
     decoded asynchronously)."""
@@ -138,7 +142,7 @@ def _screenshot(page, client, path: Path) -> np.ndarray:
     return _settled_screenshot(page, client, path)
 
 
-def _until(condition, what: str, timeout: float = 30.0) -> None:
+def _until(condition, what: str, timeout: float = SAFETY_S) -> None:
     """Wait (bounded) for a server-side effect of a click in the page."""
     deadline = time.monotonic() + timeout
     while not condition():
