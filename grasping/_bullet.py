@@ -18,7 +18,7 @@ from types import ModuleType
 
 import numpy as np
 
-__all__ = ["connect_direct", "gear_fingers", "pybullet"]
+__all__ = ["apply_finger_contact", "connect_direct", "gear_fingers", "pybullet"]
 
 _libc = ctypes.CDLL(None)
 
@@ -94,3 +94,23 @@ def gear_fingers(
         pybullet.changeConstraint(
             gear, gearRatio=-float(ratio), maxForce=max_force, erp=0.8, physicsClientId=client
         )
+
+
+def apply_finger_contact(
+    body: int, links: Sequence[int], contact: dict[str, float], *, client: int
+) -> None:
+    """Give the finger ``links`` of ``body`` the pad ``contact`` of the robot config
+    (``lateral_friction``, ``spinning_friction``, ``stiffness`` in N/m with ``damping`` in
+    N s/m; what it leaves out keeps the URDF's values), and anchor their friction: without an
+    anchor pybullet's friction lets a steadily loaded contact creep, and a held object slides
+    out of pads that should hold it (the Panda's URDF asks for the anchor itself)."""
+    options: dict[str, float] = {"frictionAnchor": 1}
+    if "lateral_friction" in contact:
+        options["lateralFriction"] = contact["lateral_friction"]
+    if "spinning_friction" in contact:
+        options["spinningFriction"] = contact["spinning_friction"]
+    if "stiffness" in contact:
+        options["contactStiffness"] = contact["stiffness"]
+        options["contactDamping"] = contact["damping"]
+    for link in links:
+        pybullet.changeDynamics(body, link, physicsClientId=client, **options)

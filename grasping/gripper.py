@@ -157,6 +157,16 @@ class GripperModel:
     mimic_joints: tuple[tuple[str, str, float, float], ...] = ()
     """``(joint, leader, multiplier, offset)``: the hand's joints that follow another
     (URDF ``<mimic>``) and are not gripper joints themselves; the trials couple them."""
+    finger_contact: tuple[tuple[str, float], ...] = ()
+    """The end effector's ``finger_contact`` (robot config) as sorted ``(key, value)`` pairs."""
+    given_widths: tuple[tuple[float, ...], ...] = ()
+    """The end effector's ``width_table``: ``(width, joint values...)`` rows, widths (m)
+    increasing; empty when the width is measured from the finger geometry."""
+
+    @property
+    def contact(self) -> dict[str, float]:
+        """The pads' contact parameters for pybullet (``finger_contact``), as a dict."""
+        return dict(self.finger_contact)
 
     @property
     def linkage(self) -> bool:
@@ -219,9 +229,21 @@ class GripperModel:
             front = np.where(hit, np.maximum(front, top), front)
         return front
 
+    def _given_blends(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(s, width)`` of the rows of ``width_table``: ``s`` the blend of the first joint
+        between closed (0) and open (1)."""
+        rows = np.asarray(self.given_widths, dtype=float)
+        span = self.open[0] - self.closed[0]
+        s = (rows[:, 1] - self.closed[0]) / span if span else np.linspace(0.0, 1.0, len(rows))
+        return s, rows[:, 0]
+
     def width_rate(self, width: float) -> float:
         """``|d width / d s|`` (m per unit blend) at ``width``: with the travel of each gripper
         joint (``open - closed``) it converts a finger speed and force into the joint's."""
+        if self.given_widths:
+            s, widths = self._given_blends()
+            k = int(np.clip(np.searchsorted(widths, width), 1, len(s) - 1))
+            return float(abs(widths[k] - widths[k - 1]) / max(abs(s[k] - s[k - 1]), 1e-12))
         if not self.linkage:
             return self.width_open - self.width_closed
         s, widths = self.width_table
@@ -295,8 +317,15 @@ class GripperModel:
         return np.column_stack([self.approach_G, self.closing_G, self.lateral_G])
 
     def joint_values(self, width: float) -> tuple[float, ...]:
-        """Gripper joint values (m) that put the pads ``width`` (m) apart; ``width`` is clipped to
-        the gripper's span."""
+        """Gripper joint values (m or rad) that put the pads ``width`` (m) apart; ``width`` is
+        clipped to the gripper's span. A gripper with a ``width_table`` reads them from it
+        (linear between its rows)."""
+        if self.given_widths:
+            rows = np.asarray(self.given_widths, dtype=float)
+            return tuple(
+                float(np.interp(float(width), rows[:, 0], rows[:, 1 + j]))
+                for j in range(len(self.joint_names))
+            )
         if self.linkage:
             s_table, widths = self.width_table  # widths grow with s: the gripper opens
             s = float(np.interp(float(width), widths, s_table))
@@ -390,8 +419,13 @@ def _gripper_from_config(config: RobotConfig, end_effector: str) -> GripperModel
         "closing": ee.closing_axis,
         "force": ee.max_grasp_force,
     }
-    if mimic_joints:  # (only then, so that the keys of the grippers without stay as they were)
+    # (each only when given, so that the keys of the grippers without stay as they were)
+    if mimic_joints:
         described["mimic"] = mimic_joints
+    if ee.finger_contact:
+        described["finger_contact"] = ee.finger_contact
+    if ee.width_table:
+        described["width_table"] = ee.width_table
     config_text = json.dumps(described, sort_keys=True)
     digest = hashlib.sha256((tree.geometry_hash + config_text).encode()).hexdigest()
     return GripperModel(
@@ -412,6 +446,8 @@ def _gripper_from_config(config: RobotConfig, end_effector: str) -> GripperModel
         tree=tree,
         joint_kinds=tuple(joints[name].kind for name in ee.gripper_joints),
         mimic_joints=mimic_joints,
+        finger_contact=tuple(sorted(ee.finger_contact.items())),
+        given_widths=ee.width_table,
     )
 
 

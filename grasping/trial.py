@@ -69,6 +69,12 @@ class TrialSettings:
     clipped at ``noise_clip`` standard deviations. ``close_speed`` and ``approach_speed`` (mean)
     in m/s. The phases are described in the module docstring; a trial that holds lasts about
     2.5 s.
+
+    ``linkage_sub_steps``: physics sub-steps per ``time_step`` for a linkage gripper. Its
+    fingers hang on chains of light links (30-50 g) that carry the squeeze (tens of N); at one
+    step of 1/240 s pybullet's iterative solver leaves the two sides' knuckles 0.02-0.04 rad
+    apart and jittering, which walks the object out of the pads (0 of 52 xArm candidates held);
+    four sub-steps keep them within 0.01 rad. A parallel gripper ignores it.
     """
 
     trials: int = 3
@@ -92,6 +98,7 @@ class TrialSettings:
     slip_rotation: float = math.radians(10.0)
     abort_factor: float = 2.0
     hand_force: float = 2000.0
+    linkage_sub_steps: int = 4
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -102,6 +109,11 @@ class TrialSettings:
             )
         if not self.time_step > 0:
             raise InputError(f"trial settings: time_step must be positive, got {self.time_step}")
+        if self.linkage_sub_steps < 1:
+            raise InputError(
+                f"trial settings: linkage_sub_steps must be at least 1, got "
+                f"{self.linkage_sub_steps}"
+            )
 
     def force(self, gripper: GripperModel) -> float:
         """The grasp force per finger (N) for ``gripper``."""
@@ -111,6 +123,8 @@ class TrialSettings:
         """JSON-ready form for the database key (the force resolved for ``gripper``)."""
         data = {k: (round(v, 9) if isinstance(v, float) else v) for k, v in asdict(self).items()}
         data["grasp_force"] = round(self.force(gripper), 9)
+        if not gripper.linkage:  # it does not apply: parallel grippers keep their keys
+            del data["linkage_sub_steps"]
         return data
 
 
@@ -164,7 +178,7 @@ class _World:
         opening: float,
         settings: TrialSettings,
     ) -> None:
-        from grasping._bullet import connect_direct, gear_fingers, pybullet
+        from grasping._bullet import apply_finger_contact, connect_direct, gear_fingers, pybullet
 
         self.pb = pybullet
         self.client = connect_direct()
@@ -172,6 +186,7 @@ class _World:
         pybullet.setPhysicsEngineParameter(
             fixedTimeStep=settings.time_step,
             numSolverIterations=settings.solver_iterations,
+            numSubSteps=settings.linkage_sub_steps if gripper.linkage else 0,
             physicsClientId=cid,
         )
         pybullet.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
@@ -204,6 +219,7 @@ class _World:
             for j in range(pybullet.getNumJoints(self.hand, physicsClientId=cid))
         }
         self.finger_links = [link_index[link] for link, _ in gripper.fingers]
+        apply_finger_contact(self.hand, self.finger_links, gripper.contact, client=cid)
         self.closed = gripper.closed
         values = gripper.tree.mimic_values(
             dict(zip(gripper.joint_names, gripper.joint_values(opening), strict=True))
@@ -223,7 +239,7 @@ class _World:
         # How the grasp force (N per finger) and closing speed (m/s per finger) map onto the
         # driven joints: one to one for prismatic fingers; for a linkage by the virtual work of
         # the width, at the opening (its motor moves both fingers).
-        if gripper.linkage:
+        if gripper.linkage or gripper.given_widths:
             travel = np.abs(np.subtract(gripper.open, gripper.closed))
             rate = gripper.width_rate(opening) / np.maximum(travel, 1e-9)  # m of width per rad
             self.force_scale = [float(r) / len(travel) for r in rate]

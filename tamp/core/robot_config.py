@@ -60,6 +60,16 @@ class EndEffectorConfig:
     ``open`` and ``closed`` are the values of ``gripper_joints`` (m for prismatic fingers).
     ``approach_axis`` and ``closing_axis`` are unit vectors in the tool frame.
     ``max_grasp_force`` is per finger, in newtons.
+
+    ``finger_contact``: how the finger pads touch in pybullet (the grasp trials and the
+    physics replay), for what the URDF's ``<contact>`` element does not say: any of
+    ``lateral_friction`` and ``spinning_friction`` (coefficients; pybullet multiplies them with
+    the object's) and ``stiffness`` (N/m) with ``damping`` (N s/m) for a compliant pad. Empty:
+    the URDF's values (pybullet's defaults where it has none).
+
+    ``width_table``: for a gripper whose closing is given by a joint value per width,
+    ``(width, joint values...)`` rows (m between the pads; the gripper joints' values, m or
+    rad), widths strictly increasing. Empty: the width is measured from the finger geometry.
     """
 
     name: str
@@ -73,6 +83,8 @@ class EndEffectorConfig:
     approach_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
     closing_axis: tuple[float, float, float] = (0.0, 1.0, 0.0)
     max_grasp_force: float = 70.0
+    finger_contact: dict[str, float] = field(default_factory=dict)
+    width_table: tuple[tuple[float, ...], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -295,7 +307,11 @@ _EE_KEYS = {
     "approach_axis",
     "closing_axis",
     "max_grasp_force",
+    "finger_contact",
+    "width_table",
 }
+#: The keys of an end effector's ``finger_contact`` (all optional; lower bound of each).
+FINGER_CONTACT_KEYS = ("lateral_friction", "spinning_friction", "stiffness", "damping")
 
 
 def _unit(values: tuple[float, ...], reader: _Reader, parent: Any, key: str, kp: str) -> tuple:
@@ -356,6 +372,8 @@ def _read_end_effector(reader: _Reader, name: str, data: LineDict, kp: str) -> E
     return EndEffectorConfig(
         name=name,
         group=reader.string(data, "group", f"{kp}.group"),
+        finger_contact=_read_finger_contact(reader, data, f"{kp}.finger_contact"),
+        width_table=_read_width_table(reader, data, f"{kp}.width_table", len(gripper_joints)),
         parent_link=reader.string(data, "parent_link", f"{kp}.parent_link"),
         tool_frame=tool_frame,
         links=reader.strings(data, "links", f"{kp}.links") if "links" in data else (),
@@ -366,6 +384,69 @@ def _read_end_effector(reader: _Reader, name: str, data: LineDict, kp: str) -> E
         closing_axis=closing,  # type: ignore[arg-type]
         max_grasp_force=force,
     )
+
+
+def _read_finger_contact(reader: _Reader, data: LineDict, kp: str) -> dict[str, float]:
+    """The ``finger_contact`` mapping: non-negative numbers, ``stiffness`` positive and given
+    together with ``damping``."""
+    if "finger_contact" not in data:
+        return {}
+    contact = reader.mapping(data, "finger_contact", kp)
+    reader.no_unknown_keys(contact, set(FINGER_CONTACT_KEYS), kp)
+    values = {}
+    for key in contact:
+        value = reader.number(contact, key, f"{kp}.{key}", positive=key == "stiffness")
+        if value < 0:
+            raise reader.fail(contact, key, f"{kp}.{key}", f"expected a number >= 0, got {value}")
+        values[str(key)] = value
+    if ("stiffness" in values) != ("damping" in values):
+        given = "stiffness" if "stiffness" in values else "damping"
+        raise reader.fail(
+            data, "finger_contact", kp, f"{given} needs the other of stiffness and damping"
+        )
+    return values
+
+
+def _read_width_table(
+    reader: _Reader, data: LineDict, kp: str, joints: int
+) -> tuple[tuple[float, ...], ...]:
+    """The ``width_table`` rows ``[width, value per gripper joint]``: at least two, widths
+    (m, >= 0) strictly increasing."""
+    if "width_table" not in data:
+        return ()
+    rows = data["width_table"]
+    if not isinstance(rows, list) or len(rows) < 2:
+        raise reader.fail(
+            data, "width_table", kp, f"expected a list of at least two rows, got {rows!r}"
+        )
+    table = []
+    for i, row in enumerate(rows):
+        # a list has no line numbers: the errors name the key's line and the row's index
+        if (
+            not isinstance(row, list)
+            or len(row) != 1 + joints
+            or not all(
+                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                for v in row
+            )
+        ):
+            raise reader.fail(
+                data,
+                "width_table",
+                f"{kp}[{i}]",
+                f"expected [width, {', '.join(['joint value'] * joints)}] (numbers), got {row!r}",
+            )
+        values = tuple(float(v) for v in row)
+        if values[0] < 0 or (table and values[0] <= table[-1][0]):
+            raise reader.fail(
+                data,
+                "width_table",
+                f"{kp}[{i}]",
+                f"widths must be >= 0 and strictly increasing, got {values[0]} after "
+                f"{table[-1][0] if table else 'nothing'}",
+            )
+        table.append(values)
+    return tuple(table)
 
 
 def _read_joint_values(

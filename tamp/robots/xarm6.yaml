@@ -32,6 +32,10 @@ end_effectors:
     approach_axis: [0.0, 0.0, 1.0]
     closing_axis: [0.0, 1.0, 0.0]
     max_grasp_force: 30.0   # per finger, N
+    # The URDF gives the fingers no <contact>: pybullet's rigid contact then lets the squeezed
+    # bottle chatter between the pads' ends. Compliant pads (the values the Panda's URDF gives
+    # its fingers) settle it; the friction stays the URDF's (0.5).
+    finger_contact: {stiffness: 30000.0, damping: 1000.0}
 
 named_poses:
   ready:

@@ -113,3 +113,51 @@ def test_a_linkage_palm_is_checked_line_by_line() -> None:
 
     assert np.isfinite(front).all()
     assert front[1] > front[0] + 0.01
+
+
+def _jaws_with(tmp_path: Path, urdf: str, config: str, extra: str) -> Path:
+    (tmp_path / "jaws.urdf").write_text(urdf)
+    (tmp_path / "jaws.yaml").write_text(config + extra)
+    return tmp_path / "jaws.yaml"
+
+
+def test_a_gripper_closing_by_a_joint_value_per_width(
+    tmp_path: Path, jaws: GripperModel, box_gripper_urdf: str, box_gripper_config: str
+) -> None:
+    """A ``width_table`` in the config gives the joint values per width (linear between its
+    rows), not the geometry, and is part of the gripper's key."""
+    table = "    width_table: [[0.0, 0.0, 0.0], [0.05, 0.02, 0.02], [0.1, 0.05, 0.05]]\n"
+    path = _jaws_with(tmp_path, box_gripper_urdf, box_gripper_config, table)
+
+    tabled = load_gripper(load_robot_config(path), "gripper")
+
+    assert pytest.approx((0.02, 0.02)) == tabled.joint_values(0.05)
+    assert pytest.approx((0.035, 0.035)) == tabled.joint_values(0.075)
+    assert pytest.approx((0.05, 0.05)) == tabled.joint_values(0.2)  # clipped to the table
+    assert pytest.approx((0.025, 0.025)) == jaws.joint_values(0.05)  # the geometry's, linear
+    assert tabled.geometry_hash != jaws.geometry_hash
+    assert math.isclose(0.125, tabled.width_rate(0.03))  # 50 mm over 0.4 of the joints' travel
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ("    width_table: [[0.05, 0.0, 0.0], [0.01, 0.05, 0.05]]\n", "strictly increasing"),
+        ("    width_table: [[0.0, 0.0], [0.1, 0.05, 0.05]]\n", r"width_table\[0\]"),
+        ("    width_table: [[0.0, 0.0, 0.0]]\n", "at least two rows"),
+        ("    finger_contact: {stiffness: 30000.0}\n", "needs the other"),
+        ("    finger_contact: {lateral_friction: -1.0}\n", ">= 0"),
+        ("    finger_contact: {stifness: 30000.0}\n", "stifness"),
+    ],
+)
+def test_bad_width_tables_and_contacts_name_the_key(
+    tmp_path: Path, box_gripper_urdf: str, box_gripper_config: str, extra: str, message: str
+) -> None:
+    """A bad ``width_table`` or ``finger_contact`` is an InputError naming the file, the line
+    and the key."""
+    path = _jaws_with(tmp_path, box_gripper_urdf, box_gripper_config, extra)
+
+    with pytest.raises(InputError, match=message) as error:
+        load_robot_config(path)
+
+    assert "jaws.yaml:15" in str(error.value)

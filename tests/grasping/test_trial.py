@@ -210,3 +210,47 @@ def test_hand_is_held_at_the_grasp_pose(
     p_W_expected = X_WH[:3, :3] @ np.array([0.0, 0.0, 0.0584]) + X_WH[:3, 3]
 
     np.testing.assert_allclose(p_W_expected, np.mean(origins, axis=0), atol=1e-3)
+
+
+def _centred(gripper: GripperModel, bottle: GraspObject, kind: str) -> GraspCandidate:
+    """The bottle's centred side grasp (mid-height, approaching along -x) or a top grasp."""
+    for candidate in generate_candidates(bottle, gripper).candidates:
+        if kind == "top" and candidate.kind == "top":
+            return candidate
+        if (
+            kind == "side"
+            and candidate.kind == "side"
+            and abs(candidate.p_OG[2]) < 1e-9
+            and abs(candidate.approach_O[0] + 1.0) < 1e-9
+        ):
+            return candidate
+    raise AssertionError(f"no {kind} grasp among the bottle's candidates for {gripper.name}")
+
+
+@pytest.mark.parametrize("robot", ["panda", "xarm6"])
+@pytest.mark.parametrize("kind", ["side", "top"])
+def test_every_builtin_gripper_holds_the_bottle(robot: str, kind: str, bottle: GraspObject) -> None:
+    """The bottle held from the side and from the top by every built-in gripper (the xArm's
+    linkage too: its knuckles coupled and sub-stepped, its pads compliant) through the whole
+    protocol, without noise."""
+    from grasping.gripper import load_gripper
+
+    gripper = load_gripper(robot, "hand")
+
+    result = run_trial(gripper, bottle, _centred(gripper, bottle, kind), QUICK, 0, noise=False)
+
+    assert (True, "held") == (result.held, result.reason)
+    assert result.slip_translation < 0.005
+
+
+def test_a_linkage_without_sub_steps_is_keyed_apart(bottle: GraspObject) -> None:
+    """The sub-steps are part of a linkage gripper's database key, and not of a parallel
+    gripper's (whose keys stay as they were)."""
+    from grasping.gripper import load_gripper
+
+    xarm, panda = load_gripper("xarm6", "hand"), load_gripper("panda", "hand")
+    one = dataclasses.replace(QUICK, linkage_sub_steps=1)
+
+    assert QUICK.key(xarm) != one.key(xarm)
+    assert QUICK.key(panda) == one.key(panda)
+    assert "linkage_sub_steps" not in QUICK.key(panda)
