@@ -34,6 +34,7 @@ import json
 import logging
 import os
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -189,6 +190,13 @@ class GripperModel:
         }
 
     @functools.cached_property
+    def link_points(self) -> dict[str, np.ndarray]:
+        """Per link, the points (N, 3) in its frame whose hull is its collision geometry
+        (computed once: the width table measures the fingers at 41 openings, and a hull per
+        link and opening took 9 s for the xArm's seven links)."""
+        return {link: _hull_points(self.tree, link) for link in self.tree.links}
+
+    @functools.cached_property
     def palm_hulls(self) -> tuple[np.ndarray, ...]:
         """The palm's links (every link but the fingers), open, as convex hulls: one (F, 4)
         array of facet planes ``n . x <= b`` (rows ``n_approach, n_closing, n_lateral, b``) in
@@ -335,6 +343,30 @@ class GripperModel:
             s = min(1.0, max(0.0, s))
         return tuple(c + s * (o - c) for o, c in zip(self.open, self.closed, strict=True))
 
+    def width_at(self, values: Sequence[float]) -> float:
+        """The pad distance (m) at gripper joint values ``values`` (m or rad; the first joint
+        decides for a linkage or a ``width_table``)."""
+        if not (self.linkage or self.given_widths):
+            span = self.open[0] - self.closed[0]
+            s = (float(values[0]) - self.closed[0]) / span if span else 1.0
+            return self.width_closed + s * (self.width_open - self.width_closed)
+        s_table, widths = self._given_blends() if self.given_widths else self.width_table
+        span = self.open[0] - self.closed[0]
+        s = (float(values[0]) - self.closed[0]) / span if span else 1.0
+        order = np.argsort(s_table)
+        return float(np.interp(s, s_table[order], widths[order]))
+
+    def joint_efforts(self, force: float, values: Sequence[float]) -> tuple[float, ...]:
+        """The effort of each gripper joint (N for a prismatic joint, N m for a revolute one)
+        that squeezes with ``force`` (N per finger) at joint values ``values``: the force
+        itself for parallel jaws; for a linkage or a ``width_table`` by the virtual work of the
+        width, ``force * |d width / d q| / joints`` (its joints move both fingers)."""
+        if not (self.linkage or self.given_widths):
+            return tuple(float(force) for _ in self.joint_names)
+        rate = self.width_rate(self.width_at(values))  # m of width per unit blend
+        travel = np.maximum(np.abs(np.subtract(self.open, self.closed)), 1e-9)
+        return tuple(float(force) * rate / float(t) / len(travel) for t in travel)
+
     def urdf_file(self) -> Path:
         """Path of the hand-only URDF, written once per content into the temp folder."""
         return _write_urdf(self.urdf_text, self.geometry_hash)
@@ -461,7 +493,7 @@ def _triad_points(gripper: GripperModel, q: dict[str, float]) -> dict[str, np.nd
     out = {}
     for link in tree.links:
         X_GL = X_GH @ poses[link]
-        pts = _hull_points(tree, link)
+        pts = gripper.link_points[link]
         out[link] = (pts @ X_GL[:3, :3].T + X_GL[:3, 3]) @ triad
     return out
 

@@ -135,6 +135,30 @@ def _exercise(robot) -> None:
         held_checker = checker_for(robot, held_scene)
         held_checker.is_valid(q0)
         held_checker.check_motion(q0, q1, continuous=True)
+        _read_only_calls(robot, checker, q0, q1)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``a``: numba compiles another specialisation for read-only arrays."""
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _read_only_calls(robot, checker, q0: np.ndarray, q1: np.ndarray) -> None:
+    """The checks again with read-only joint vectors, as the stages pass them (a RobotState's
+    ``q`` is frozen). Without this the xArm's cold plan compiled ``classify_batch`` (32 s, the
+    start state's check), ``motion_begin`` (21 s, the gripper's close) and the Cartesian
+    ``_track`` (3 s) inside its budget."""
+    from tamp.motion import cartesian_relative
+
+    r0, r1 = _frozen(q0), _frozen(q1)
+    checker.is_valid(r0)
+    checker.check_motion(r0, r1)
+    checker.check_motion(r0, r1, continuous=True)
+    checker.check_motion(r0, r1, ordered=True, name_pair=True)
+    if robot.end_effectors:
+        cartesian_relative(robot, checker, r0, direction=(0.0, 0.0, -1.0), distance=0.03)
 
 
 def _shortcut(checker, group: str, q0: np.ndarray) -> None:

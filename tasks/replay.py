@@ -111,6 +111,10 @@ class ReplaySettings:
     # least speed (m/s or rad/s) of an effort-driven joint until it meets resistance; it moves
     # at its planned peak speed when that is faster
     close_speed: float = 0.05
+    # physics sub-steps per step when the hand is a linkage of mimic joints (the xArm6's): its
+    # light knuckles carry the squeeze, and at one step pybullet's solver lets the two sides
+    # drift 0.02-0.04 rad apart and walk the held object out (as in the grasp trials)
+    linkage_sub_steps: int = 4
     wall: float = 0.005  # m, wall and bottom thickness of hollow containers
     # boxes that make a cylindrical container's wall; with the bottom at most 16 parts, the
     # most pybullet's createCollisionShapeArray keeps (it silently drops the rest: a hole)
@@ -405,7 +409,7 @@ class _World:
         rng: np.random.Generator,
         gui: bool,
     ) -> None:
-        from grasping._bullet import connect_direct, gear_fingers, pybullet
+        from grasping._bullet import apply_finger_contact, connect_direct, gear_fingers, pybullet
 
         pb = self.pb = pybullet
         self.settings = settings
@@ -414,9 +418,15 @@ class _World:
         else:
             self.client = connect_direct()
         cid = self.client
+        self.ee = robot.end_effector()
+        # the joints that follow another (URDF <mimic>, which pybullet ignores) and are not
+        # gripper joints themselves (the Panda's second finger is both: it is geared below)
+        followers = {n: m for n, m in robot.mimics.items() if n not in self.ee.gripper_joints}
+        linkage = any(m.joint in self.ee.gripper_joints for m in followers.values())
         pb.setPhysicsEngineParameter(
             fixedTimeStep=settings.time_step,
             numSolverIterations=settings.solver_iterations,
+            numSubSteps=settings.linkage_sub_steps if linkage else 0,
             physicsClientId=cid,
         )
         if settings.solver_residual is not None:
@@ -448,7 +458,6 @@ class _World:
             self.effort[info[1].decode()] = float(info[10]) if info[10] > 0 else 87.0
         for name, value in zip(file.robot.joint_names, file.initial_q, strict=True):
             pb.resetJointState(self.robot, self.joint[name], float(value), physicsClientId=cid)
-        self.ee = robot.end_effector()
         self.model = robot  # the planning model, for the compliant controller's payload
         # pybullet ignores <mimic>: couple each finger to the first with a gear constraint, as
         # the hand's mechanism does. Without it two equal squeezing motors leave the pair free
@@ -469,6 +478,26 @@ class _World:
                 lateralFriction=settings.finger_friction,
                 physicsClientId=cid,
             )
+        # the pads' contact as the config gives it (compliance, friction), friction anchored
+        apply_finger_contact(
+            self.robot,
+            [self.link[name] for name in self.ee.links],
+            dict(self.ee.finger_contact),
+            client=cid,
+        )
+        #: ``(joint id, leader id, multiplier, offset)`` of every mimic joint: each follows its
+        #: leader with a position motor set every step (:meth:`_Drive.apply`)
+        self.mimics = [
+            (self.joint[name], self.joint[m.joint], m.multiplier, m.offset)
+            for name, m in followers.items()
+            if name in self.joint and m.joint in self.joint
+        ]
+        # the squeeze of a revolute gripper is a torque: the gripper model converts
+        self.gripper = None
+        if linkage or self.ee.width_table:
+            from grasping.gripper import load_gripper
+
+            self.gripper = load_gripper(robot.config, self.ee.name)
 
         # The objects of the initial scene.
         scene = file.initial_scene
@@ -706,12 +735,17 @@ class _Drive:
         ]
         self.dof_of = {j: k for k, j in enumerate(self.dofs)}
         self.payload: list[tuple[str, np.ndarray, float]] = []
+        mimic_ids = {m[0] for m in world.mimics}
+        self.mimic_index = {i for i, j in enumerate(self.ids) if j in mimic_ids}
+        # a mimic joint is held to its leader as stiffly as the mechanism: far above the squeeze
+        self.mimic_force = 100.0 * max([float(self.limit.max()), 1.0])
         self._groups()
 
     def _groups(self) -> None:
         """Index lists per mode, rebuilt when a segment changes modes."""
-        self.position = [i for i, m in enumerate(self.mode) if m == "position"]
-        self.compliant = [i for i, m in enumerate(self.mode) if m == "compliant"]
+        skip = self.mimic_index
+        self.position = [i for i, m in enumerate(self.mode) if m == "position" and i not in skip]
+        self.compliant = [i for i, m in enumerate(self.mode) if m == "compliant" and i not in skip]
 
     def start_segment(self, segment: Segment, controller: Controller, scene: Scene) -> None:
         """Switch the joints of the segment's trajectory to its controller; ``scene`` (the
@@ -720,20 +754,26 @@ class _Drive:
         traj = segment.trajectory
         assert traj is not None
         pb, w = self.world.pb, self.world
-        joints = [self.index[n] for n in traj.joint_names]
+        # mimic joints follow their leaders (apply), whatever drives the leaders
+        cols = [k for k, n in enumerate(traj.joint_names) if self.index[n] not in self.mimic_index]
+        joints = [self.index[traj.joint_names[k]] for k in cols]
         for i in joints:
             self.mode[i] = controller.type
         if controller.type == "effort":
             assert controller.force is not None
-            motion = traj.positions[-1] - traj.positions[0]
+            motion = (traj.positions[-1] - traj.positions[0])[cols]
             moving = [i for i, m in zip(joints, motion, strict=True) if abs(m) > 1e-6]
             still = [i for i, m in zip(joints, motion, strict=True) if abs(m) <= 1e-6]
             # each joint closes at the plan's own peak speed (at least close_speed) until it
-            # meets resistance, then pushes with the force
-            speed = np.maximum(_peak_speeds(traj), w.settings.close_speed)
+            # meets resistance, then pushes with the force (per finger, N: a revolute
+            # gripper's joints get the torque that makes it, by the gripper model)
+            speed = np.maximum(_peak_speeds(traj)[cols], w.settings.close_speed)
+            efforts = self._efforts(float(controller.force), traj, cols)
             for k, (i, m) in enumerate(zip(joints, motion, strict=True)):
                 self.direction[i] = float(np.sign(m) * speed[k]) if abs(m) > 1e-6 else 0.0
-                self.force[i] = min(float(controller.force), self.limit[i])
+                self.force[i] = min(
+                    efforts.get(self.names[i], float(controller.force)), self.limit[i]
+                )
             if moving:
                 pb.setJointMotorControlArray(
                     w.robot,
@@ -748,7 +788,9 @@ class _Drive:
                     w.robot,
                     [self.ids[i] for i in still],
                     pb.POSITION_CONTROL,
-                    targetPositions=[float(traj.positions[-1][joints.index(i)]) for i in still],
+                    targetPositions=[
+                        float(traj.positions[-1][cols[joints.index(i)]]) for i in still
+                    ],
                     forces=[float(self.force[i]) for i in still],
                     physicsClientId=w.client,
                 )
@@ -771,6 +813,16 @@ class _Drive:
                 physicsClientId=w.client,
             )
         self._groups()
+
+    def _efforts(self, force: float, traj: Any, cols: Sequence[int]) -> dict[str, float]:
+        """The cap (N or N m) of each gripper joint of an effort segment for ``force`` N per
+        finger, at the joint values the segment starts from."""
+        gripper = self.world.gripper
+        names = self.world.ee.gripper_joints
+        if gripper is None or not all(n in traj.joint_names for n in names):
+            return {}
+        start = [float(traj.positions[0][traj.joint_names.index(n)]) for n in names]
+        return dict(zip(names, gripper.joint_efforts(force, start), strict=True))
 
     def follow(self, cols: Sequence[int], q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
         """New planned targets (q rad or m, v, a) for the joints at indices ``cols``."""
@@ -799,6 +851,21 @@ class _Drive:
             )
         if self.compliant:
             self._torques()
+        mimics = w.mimics
+        if mimics:  # pybullet ignores <mimic>: each mimic joint follows its leader
+            leaders = pb.getJointStates(w.robot, [m[1] for m in mimics], physicsClientId=w.client)
+            pb.setJointMotorControlArray(
+                w.robot,
+                [m[0] for m in mimics],
+                pb.POSITION_CONTROL,
+                targetPositions=[m[2] * s[0] + m[3] for m, s in zip(mimics, leaders, strict=True)],
+                targetVelocities=[m[2] * s[1] for m, s in zip(mimics, leaders, strict=True)],
+                forces=[self.mimic_force] * len(mimics),
+                # full gains (pybullet's default position gain 0.1 lets the knuckles lag)
+                positionGains=[1.0] * len(mimics),
+                velocityGains=[1.0] * len(mimics),
+                physicsClientId=w.client,
+            )
 
     def _torques(self) -> None:
         """The compliant joints' torques, as a stable PD (Tan, Liu and Turk, "Stable
