@@ -161,3 +161,24 @@ def test_bad_width_tables_and_contacts_name_the_key(
         load_robot_config(path)
 
     assert "jaws.yaml:15" in str(error.value)
+
+
+@pytest.mark.parametrize("robot", ["panda", "xarm6"])
+def test_width_and_joint_values_round_trip_for_every_builtin_gripper(robot: str) -> None:
+    """``width_at(joint_values(w)) == w`` across the span of every built-in gripper, and the
+    efforts that squeeze with a force are that force for jaws and force x d width / d q (the
+    virtual work) for a linkage."""
+    gripper = load_gripper(robot, "hand")
+    widths = np.linspace(gripper.width_closed + 1e-3, gripper.width_open - 1e-3, 7)
+
+    back = [gripper.width_at(gripper.joint_values(w)) for w in widths]
+    q = gripper.joint_values(0.07)
+    h = 1e-4
+    dq = (gripper.joint_values(0.07 + h)[0] - gripper.joint_values(0.07 - h)[0]) / (2 * h)
+
+    assert pytest.approx(widths.tolist(), abs=2e-4) == back
+    efforts = gripper.joint_efforts(30.0, q)
+    if gripper.linkage:
+        assert pytest.approx(30.0 / abs(dq), rel=0.05) == efforts[0]
+    else:
+        assert (30.0,) * len(gripper.joint_names) == efforts
