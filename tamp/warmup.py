@@ -148,8 +148,8 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 def _read_only_calls(robot, checker, q0: np.ndarray, q1: np.ndarray) -> None:
     """The checks again with read-only joint vectors, as the stages pass them (a RobotState's
     ``q`` is frozen). Without this the xArm's cold plan compiled ``classify_batch`` (32 s, the
-    start state's check), ``motion_begin`` (21 s, the gripper's close) and the Cartesian
-    ``_track`` (3 s) inside its budget."""
+    start state's check), ``motion_begin`` (21-58 s, the gripper's close: a frozen start and a
+    fresh goal) and the Cartesian ``_track`` (3 s) inside its budget."""
     from tamp.motion import cartesian_relative
 
     r0, r1 = _frozen(q0), _frozen(q1)
@@ -157,6 +157,10 @@ def _read_only_calls(robot, checker, q0: np.ndarray, q1: np.ndarray) -> None:
     checker.check_motion(r0, r1)
     checker.check_motion(r0, r1, continuous=True)
     checker.check_motion(r0, r1, ordered=True, name_pair=True)
+    # one end frozen and the other not (the gripper's interpolation: its goal is a fresh
+    # vector): each mix is a specialisation of its own
+    checker.check_motion(r0, q1, ordered=True, name_pair=True)
+    checker.check_motion(q0, r1, ordered=True, name_pair=True)
     if robot.end_effectors:
         cartesian_relative(robot, checker, r0, direction=(0.0, 0.0, -1.0), distance=0.03)
 
