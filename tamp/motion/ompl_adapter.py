@@ -23,6 +23,9 @@ import math
 import os
 import threading
 import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -31,7 +34,15 @@ from tamp.errors import InputError
 from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
 from tamp.motion.metrics import make_metric
 
-__all__ = ["PLANNER_NAMES", "OmplSpace", "planner_options", "simplify_path", "solve"]
+__all__ = [
+    "OMPL_PLANNERS",
+    "PLANNER_NAMES",
+    "OmplPlanner",
+    "OmplSpace",
+    "planner_options",
+    "simplify_path",
+    "solve",
+]
 
 log = logging.getLogger(__name__)
 
@@ -54,31 +65,45 @@ def _ompl():
     return ob, og, ou
 
 
+@dataclass(frozen=True)
+class OmplPlanner:
+    """One of OMPL's planners as this adapter offers it: its class in ``ompl.geometric``,
+    whether it optimises path length (``mode`` and ``cost_threshold`` matter for it) and
+    whether a seed fixes its path."""
+
+    ompl_class: str
+    optimizing: bool = False
+    deterministic: bool = True
+
+
+#: our name -> the OMPL planner, declared once (:mod:`tamp.motion.planning`'s registry reads
+#: it). OMPL's PRM and PRM* grow the roadmap while a second thread looks for a solution, so
+#: where they stop (and so the path) depends on thread timing: the same seed can give another
+#: path.
+OMPL_PLANNERS: Mapping[str, OmplPlanner] = MappingProxyType(
+    {
+        "ompl_rrt_connect": OmplPlanner("RRTConnect"),
+        "rrt": OmplPlanner("RRT"),
+        "prm": OmplPlanner("PRM", deterministic=False),
+        "prm_star": OmplPlanner("PRMstar", optimizing=True, deterministic=False),
+        "rrt_star": OmplPlanner("RRTstar", optimizing=True),
+        "informed_rrt_star": OmplPlanner("InformedRRTstar", optimizing=True),
+        "bit_star": OmplPlanner("BITstar", optimizing=True),
+        "aorrtc": OmplPlanner("AORRTC", optimizing=True),
+        "fmt": OmplPlanner("FMT"),
+        "kpiece": OmplPlanner("KPIECE1"),
+        "bkpiece": OmplPlanner("BKPIECE1"),
+        "lbkpiece": OmplPlanner("LBKPIECE1"),
+    }
+)
+
 #: our name -> OMPL class name
-PLANNER_NAMES: dict[str, str] = {
-    "ompl_rrt_connect": "RRTConnect",
-    "rrt": "RRT",
-    "prm": "PRM",
-    "prm_star": "PRMstar",
-    "rrt_star": "RRTstar",
-    "informed_rrt_star": "InformedRRTstar",
-    "bit_star": "BITstar",
-    "aorrtc": "AORRTC",
-    "fmt": "FMT",
-    "kpiece": "KPIECE1",
-    "bkpiece": "BKPIECE1",
-    "lbkpiece": "LBKPIECE1",
-}
+PLANNER_NAMES: Mapping[str, str] = MappingProxyType(
+    {name: p.ompl_class for name, p in OMPL_PLANNERS.items()}
+)
 
 #: default range as a fraction of the space's extent, for the tree extenders
 _SHORT_RANGE = {"ompl_rrt_connect": 0.05, "rrt": 0.05}
-
-#: OMPL's PRM and PRM* grow the roadmap while a second thread looks for a solution, so where
-#: they stop (and so the path) depends on thread timing: the same seed can give another path.
-NONDETERMINISTIC = frozenset({"prm", "prm_star"})
-
-#: planners that optimise path length (``mode`` matters for them)
-OPTIMIZING = frozenset({"prm_star", "rrt_star", "informed_rrt_star", "bit_star", "aorrtc"})
 
 # option -> (OMPL setter, converter); the planners that have each setter are found by looking.
 _SETTERS: dict[str, tuple[str, type]] = {
@@ -108,7 +133,7 @@ def planner_options(name: str) -> frozenset[str]:
     _, og, _ = _ompl()
     cls = getattr(og, PLANNER_NAMES[name])
     found = {opt for opt, (setter, _) in _SETTERS.items() if hasattr(cls, setter)}
-    if name in OPTIMIZING:
+    if OMPL_PLANNERS[name].optimizing:
         found |= _EXTRA_OPTIONS
     return frozenset(found)
 
@@ -311,7 +336,7 @@ def solve(
             )
         if threshold is not None:
             objective.setCostThreshold(ob.Cost(float(threshold)))
-        elif mode == "first" or name not in OPTIMIZING:
+        elif mode == "first" or not OMPL_PLANNERS[name].optimizing:
             objective.setCostThreshold(ob.Cost(math.inf))
         pdef.setOptimizationObjective(objective)
         planner = getattr(og, PLANNER_NAMES[name])(osp.si)

@@ -32,7 +32,8 @@ import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from types import MappingProxyType
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -50,15 +51,21 @@ from tamp.motion.group_space import (
 from tamp.motion.metrics import make_metric
 
 __all__ = [
+    "NONDETERMINISTIC",
+    "OPTIMIZING",
     "PLANNERS",
+    "REGISTRY",
     "SIMPLIFIERS",
+    "Backend",
     "GroupSpace",
     "PlanResult",
     "PlanStats",
     "PlanStatus",
+    "PlannerSpec",
     "PlanningProblem",
     "plan",
     "planner_options",
+    "planner_spec",
 ]
 
 log = logging.getLogger(__name__)
@@ -142,54 +149,114 @@ class PlanResult:
         return bool(self.status)
 
 
-Backend = Callable[..., BackendResult]
+class Backend(Protocol):
+    """A planner's entry point, as :func:`plan` calls it: plan in ``space`` from ``x_start`` to
+    any of ``x_goals`` (group vectors, all valid) within ``time_limit`` seconds, drawing from
+    ``rng`` (seeded by ``seed``); ``name`` is the planner's registry name, ``options`` its
+    validated options, ``mode`` ``"first"`` or ``"best"``. A backend that
+    :attr:`~PlannerSpec.tries_line` also takes ``direct: bool``."""
+
+    def __call__(
+        self,
+        space: GroupSpace,
+        x_start: np.ndarray,
+        x_goals: list[np.ndarray],
+        *,
+        name: str,
+        time_limit: float,
+        seed: int,
+        rng: np.random.Generator,
+        options: dict[str, Any],
+        mode: str,
+    ) -> BackendResult: ...
 
 
-@functools.cache
-def _backends() -> dict[str, tuple[Backend, frozenset[str]]]:
-    """Each planner's backend and the options it takes (built once: asking OMPL's classes for
-    their setters took about 0.1 ms per plan)."""
-    table: dict[str, tuple[Backend, frozenset[str]]] = {}
-    for name in ompl_adapter.PLANNER_NAMES:
-        table[name] = (ompl_adapter.solve, ompl_adapter.planner_options(name))
-    table["rrt_connect"] = (rrt_connect.solve, rrt_connect.OPTIONS)
-    table["est"] = (est.solve_est, est.EST_OPTIONS)
-    table["biest"] = (est.solve_biest, est.EST_OPTIONS)
-    return table
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One planner of the registry: its name, its backend and what it declares.
+
+    ``optimizing``: it optimises path length, so ``mode`` matters; ``deterministic``: the same
+    problem and seed give the same path; ``tries_line``: the backend tries the straight lines to
+    the goals itself (``direct=``, in its compiled call) instead of :func:`plan`.
+    ``options_of(name)`` lists the options it takes (asked once, on first use: OMPL's classes
+    are asked for their setters)."""
+
+    name: str
+    solve: Backend
+    options_of: Callable[[str], frozenset[str]]
+    optimizing: bool = False
+    deterministic: bool = True
+    tries_line: bool = False
+
+    @property
+    def options(self) -> frozenset[str]:
+        """The option names the planner accepts."""
+        return _options(self.name)
 
 
+def _fixed(options: frozenset[str]) -> Callable[[str], frozenset[str]]:
+    """``options_of`` for a planner whose options are a constant set."""
+    return lambda _name: options
+
+
+def _registry() -> dict[str, PlannerSpec]:
+    """Every planner, in the order :data:`PLANNERS` lists them: the compiled RRT-Connect,
+    OMPL's (as :data:`tamp.motion.ompl_adapter.OMPL_PLANNERS` declares them), EST and BiEST."""
+    specs = [
+        PlannerSpec("rrt_connect", rrt_connect.solve, _fixed(rrt_connect.OPTIONS), tries_line=True)
+    ]
+    for name, ompl_planner in ompl_adapter.OMPL_PLANNERS.items():
+        specs.append(
+            PlannerSpec(
+                name,
+                ompl_adapter.solve,
+                ompl_adapter.planner_options,
+                optimizing=ompl_planner.optimizing,
+                deterministic=ompl_planner.deterministic,
+            )
+        )
+    specs.append(PlannerSpec("est", est.solve_est, _fixed(est.EST_OPTIONS)))
+    specs.append(PlannerSpec("biest", est.solve_biest, _fixed(est.EST_OPTIONS)))
+    return {spec.name: spec for spec in specs}
+
+
+#: The typed planner registry: name -> :class:`PlannerSpec`.
+REGISTRY: Mapping[str, PlannerSpec] = MappingProxyType(_registry())
+
+#: Planner names accepted by :func:`plan`.
+PLANNERS: tuple[str, ...] = tuple(REGISTRY)
+#: Planners that optimise path length (``mode`` matters for them).
+OPTIMIZING: frozenset[str] = frozenset(n for n, spec in REGISTRY.items() if spec.optimizing)
+#: Planners whose path the same seed does not fix (OMPL's PRM and PRM* grow the roadmap in a
+#: second thread).
+NONDETERMINISTIC: frozenset[str] = frozenset(
+    n for n, spec in REGISTRY.items() if not spec.deterministic
+)
 #: Planners whose backend tries the straight lines itself (``direct=``), in its compiled call
-_LINE_IN_BACKEND = frozenset({"rrt_connect"})
+_LINE_IN_BACKEND: frozenset[str] = frozenset(n for n, spec in REGISTRY.items() if spec.tries_line)
 
 #: How :func:`plan` may simplify a path (see :class:`PlanningProblem`).
 SIMPLIFIERS: tuple[str, ...] = ("auto", "shortcut", "ompl")
 
-#: Planner names accepted by :func:`plan`.
-PLANNERS: tuple[str, ...] = (
-    "rrt_connect",
-    "ompl_rrt_connect",
-    "rrt",
-    "prm",
-    "prm_star",
-    "rrt_star",
-    "informed_rrt_star",
-    "bit_star",
-    "aorrtc",
-    "fmt",
-    "kpiece",
-    "bkpiece",
-    "lbkpiece",
-    "est",
-    "biest",
-)
+
+def planner_spec(name: str) -> PlannerSpec:
+    """The registry's entry of planner ``name``; InputError naming the planners otherwise."""
+    spec = REGISTRY.get(name) if isinstance(name, str) else None
+    if spec is None:
+        raise InputError(f"unknown planner {name!r}; planners: {', '.join(PLANNERS)}")
+    return spec
+
+
+@functools.cache
+def _options(name: str) -> frozenset[str]:
+    """Planner ``name``'s options, asked once (asking OMPL's classes for their setters took
+    about 0.1 ms per plan)."""
+    return REGISTRY[name].options_of(name)
 
 
 def planner_options(name: str) -> frozenset[str]:
     """The options planner ``name`` (one of :data:`PLANNERS`) accepts."""
-    table = _backends()
-    if name not in table:
-        raise InputError(f"unknown planner {name!r}; planners: {', '.join(PLANNERS)}")
-    return table[name][1]
+    return planner_spec(name).options
 
 
 def planning_indices(robot, group: str) -> np.ndarray:
@@ -264,10 +331,8 @@ def plan(problem: PlanningProblem) -> PlanResult:
 def _plan(problem: PlanningProblem) -> PlanResult:
     checker = problem.checker
     robot = checker.robot
-    backends = _backends()
-    if problem.planner not in backends:
-        raise InputError(f"unknown planner {problem.planner!r}; planners: {', '.join(PLANNERS)}")
-    backend, allowed = backends[problem.planner]
+    spec = planner_spec(problem.planner)
+    backend, allowed = spec.solve, spec.options
     if not isinstance(problem.options, Mapping):
         raise InputError(
             f"options must be a mapping of option names to values, got {problem.options!r}"

@@ -19,8 +19,7 @@ from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
 from tamp.errors import InputError
-from tamp.motion.ompl_adapter import NONDETERMINISTIC
-from tamp.motion.planning import PLANNERS, PlanningProblem, PlanStatus, plan
+from tamp.motion.planning import NONDETERMINISTIC, PLANNERS, PlanningProblem, PlanStatus, plan
 from tamp.motion.roadmap import Roadmap
 
 #: tool z axis pointing along world +x (reaching forwards)
