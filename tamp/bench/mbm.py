@@ -22,93 +22,20 @@ gets), ``certify_median_ms``, ``certified``, ``length_median_before`` and
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
 import logging
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-from tamp.bench.mbm_data import MBMProblem, benchmarks_dir, load_mbm_sets, mbm_robot
-from tamp.core.collision import CollisionChecker
+from tamp.bench.mbm_data import benchmarks_dir, load_mbm_sets
+from tamp.bench.mbm_ray import run_ray
+from tamp.bench.mbm_run import CHECK_RESOLUTION, run_problem
 from tamp.errors import InputError
-from tamp.motion.planning import SIMPLIFIERS, PlanningProblem, plan
+from tamp.motion.planning import SIMPLIFIERS
 
 log = logging.getLogger(__name__)
-
-#: the independent check's resolution: no robot point moves more than this between states (m)
-CHECK_RESOLUTION = 0.005
-
-
-def _body_points(checker: CollisionChecker) -> list[tuple[int, np.ndarray]]:
-    """(geometry index, points in the geometry's frame) for every robot and attached body:
-    mesh vertices, box corners, or the corners of a box around a cylinder or sphere. A rigid
-    motion moves every point of a convex body by at most the most any of these moves."""
-    import coal
-
-    from tamp.core.shapes import load_mesh_vertices
-
-    out = []
-    model = checker.geometry_model
-    for index, geometry in enumerate(model.geometryObjects):
-        if geometry.parentJoint == 0:
-            continue  # fixed in the world
-        shape = geometry.geometry
-        if geometry.meshPath:
-            points = load_mesh_vertices(geometry.meshPath) * np.asarray(geometry.meshScale)
-        else:
-            if isinstance(shape, coal.Box):
-                half = np.asarray(shape.halfSide)
-            elif isinstance(shape, coal.Cylinder):
-                half = np.array([shape.radius, shape.radius, shape.halfLength])
-            elif isinstance(shape, coal.Sphere):
-                half = np.full(3, shape.radius)
-            else:
-                aabb = shape.aabb_local
-                half = np.maximum(np.abs(aabb.min_), np.abs(aabb.max_))
-            points = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * half
-        out.append((index, np.asarray(points, dtype=float)))
-    return out
-
-
-def dense_exact_check(checker: CollisionChecker, path: np.ndarray) -> bool:
-    """The independent check of a returned path: coal alone (no sphere filter), at states so
-    close that no point of the robot moves more than 5 mm between neighbours, measured with
-    pinocchio's forward kinematics of every body's vertices (not with the checker's own bounds).
-    """
-    import pinocchio as pin
-
-    model, geometry_model = checker.robot.model, checker.geometry_model
-    data = model.createData()
-    geometry_data = pin.GeometryData(geometry_model)
-    bodies = _body_points(checker)
-
-    def points_at(q: np.ndarray) -> np.ndarray:
-        pin.updateGeometryPlacements(model, data, geometry_model, geometry_data, q)
-        return np.concatenate(
-            [
-                p @ geometry_data.oMg[i].rotation.T + geometry_data.oMg[i].translation
-                for i, p in bodies
-            ]
-        )
-
-    for a, b in itertools.pairwise(path):
-        if not checker.is_valid_exact(a):
-            return False
-        stack = [(0.0, 1.0, points_at(a), points_at(b))]
-        while stack:
-            t0, t1, p0, p1 = stack.pop()
-            if np.linalg.norm(p1 - p0, axis=1).max() <= CHECK_RESOLUTION or t1 - t0 < 1e-7:
-                if not checker.is_valid_exact(a + t1 * (b - a)):
-                    return False
-                continue
-            tm = 0.5 * (t0 + t1)
-            pm = points_at(a + tm * (b - a))
-            stack.append((tm, t1, pm, p1))
-            stack.append((t0, tm, p0, pm))
-    return True
 
 
 def _summary(rows: list[dict]) -> dict:
@@ -137,55 +64,6 @@ def _summary(rows: list[dict]) -> dict:
         "length_median_before": stat(before, np.median),
         "length_median_after": stat(after, np.median),
     }
-
-
-def run_problem(
-    problem: MBMProblem,
-    *,
-    planner: str,
-    time_limit: float,
-    seed: int,
-    validate: bool = True,
-    direct_connection: bool = True,
-    simplifier: str = "auto",
-) -> dict:
-    """Plan one problem and check its path; returns a row of figures."""
-    robot = mbm_robot()
-    checker = CollisionChecker(robot, problem.scene())
-    start = problem.full_q(robot, problem.start)
-    goals = [problem.full_q(robot, g) for g in problem.goals]
-    valid = checker.is_valid_exact(start) and any(checker.is_valid_exact(g) for g in goals)
-    request = PlanningProblem(
-        checker,
-        start,
-        goals,
-        planner=planner,
-        time_limit=time_limit,
-        seed=seed + problem.index,
-        direct_connection=direct_connection,
-        simplifier=simplifier,
-    )
-    t0 = time.perf_counter()
-    result = plan(request)
-    wall = time.perf_counter() - t0
-    row = {
-        "problem": problem.name,
-        "valid": bool(valid),
-        "solved": bool(result),
-        "ms": (wall - result.stats.simplify_time) * 1e3,
-        "simplify_ms": result.stats.simplify_time * 1e3,
-        "certify_ms": result.stats.certify_time * 1e3,
-        "certified": result.stats.certified,
-        "length_before": result.stats.length_before,
-        "length_after": result.stats.length_after,
-        "path_valid": False,
-        "status": result.status.value,
-    }
-    if result and validate:
-        row["path_valid"] = dense_exact_check(checker, result.path)
-        if not row["path_valid"]:
-            log.warning("%s: the returned path fails the dense exact check", problem.name)
-    return row
 
 
 def run(
@@ -277,8 +155,6 @@ def main(argv: list[str]) -> int:
     if args.ray is not None:
         if args.workers < 1:
             parser.error(f"--workers must be at least 1, got {args.workers}")
-        from tamp.bench.mbm_ray import run_ray
-
         figures = run_ray(**options, workers=args.workers, address=args.ray or None)
         print(", ".join(f"{k}={v}" for k, v in figures.items()))
         if args.json:

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp.bench.mbm_data import MBMProblem, load_mbm_sets
+from tamp.bench.mbm_run import run_problem
 from tamp.errors import InputError
 
 __all__ = ["run_ray"]
@@ -42,20 +43,16 @@ def _verdict(row: dict[str, Any]) -> tuple[bool, bool]:
 
 
 class _Worker:
-    """A Ray actor that plans problems (see :func:`tamp.bench.mbm.run_problem`)."""
+    """A Ray actor that plans problems (see :func:`tamp.bench.mbm_run.run_problem`)."""
 
     def __init__(self, options: dict[str, Any]) -> None:
         self.options = dict(options)  # run_problem's planner, time_limit, seed, simplifier
 
     def warm_up(self, problem: MBMProblem) -> bool:
-        from tamp.bench.mbm import run_problem
-
         run_problem(problem, validate=False, direct_connection=False, **self.options)
         return True
 
     def plan(self, problems: list[MBMProblem]) -> list[dict[str, Any]]:
-        from tamp.bench.mbm import run_problem
-
         return [run_problem(p, **self.options) for p in problems]
 
 
@@ -76,7 +73,6 @@ def run_ray(
         import ray
     except ImportError:
         raise InputError("--ray needs Ray: pip install 'tamp[ray]'") from None
-    from tamp.bench.mbm import run_problem
 
     problem_sets = load_mbm_sets(data, sets)
     problems = [p for ps in problem_sets.values() for p in (ps[:limit] if limit else ps)]
