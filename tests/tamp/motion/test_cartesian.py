@@ -7,26 +7,13 @@ import pytest
 
 from tamp.core.collision import CollisionChecker
 from tamp.core.kinematics import frame_pose, frame_poses_batch
-from tamp.core.robot_model import RobotModel, load_robot
-from tamp.core.scene import Scene, WorldObject
-from tamp.core.shapes import Box
-from tamp.core.transforms import make_pose, rotation_about
+from tamp.core.scene import Scene
+from tamp.core.transforms import rotation_about
 from tamp.errors import InputError
 from tamp.motion.cartesian import cartesian_path, cartesian_relative
 from tamp.motion.interpolation import StopReason
 
 TABLE_TOP = 0.125  # m: the table below is 5 cm thick, centred at 0.1 m
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
-
-
-@pytest.fixture(scope="module")
-def table_checker(panda: RobotModel) -> CollisionChecker:
-    table = WorldObject("table", Box((0.8, 1.2, 0.05)), make_pose([0.55, 0.0, 0.1]))
-    return CollisionChecker(panda, Scene([table]))
 
 
 def _dense(path: np.ndarray, per_segment: int = 10) -> np.ndarray:

@@ -11,11 +11,7 @@ import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
-from tamp.core.kinematics import solve_ik
-from tamp.core.robot_model import RobotModel, load_robot
-from tamp.core.scene import Scene, WorldObject
-from tamp.core.shapes import Box
-from tamp.core.transforms import make_pose
+from tamp.core.robot_model import RobotModel
 from tamp.errors import InputError
 from tamp.motion import compiled_shortcut
 from tamp.motion.compiled_shortcut import shortcut_path
@@ -23,47 +19,7 @@ from tamp.motion.group_space import GroupSpace
 from tamp.motion.metrics import make_metric
 from tamp.motion.planning import PlanningProblem, PlanStatus, plan
 
-DOWN = np.diag([1.0, -1.0, -1.0])
 ARM = np.arange(7)
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
-
-
-def _scene() -> Scene:
-    """A table with a tall block between two hand positions, and a shelf board above."""
-    return Scene(
-        [
-            WorldObject("table", Box((0.8, 1.6, 0.04)), make_pose((0.7, 0.0, -0.02))),
-            WorldObject("block", Box((0.3, 0.1, 0.5)), make_pose((0.5, 0.0, 0.25))),
-            WorldObject("board", Box((0.4, 0.8, 0.02)), make_pose((0.55, 0.0, 0.75))),
-        ]
-    )
-
-
-def _ik(robot: RobotModel, checker: CollisionChecker, xyz, seed: int = 0) -> np.ndarray:
-    result = solve_ik(
-        robot,
-        "panda_tool",
-        make_pose(xyz, R=DOWN),
-        q_seed=robot.named_pose("ready"),
-        checker=checker,
-        rng=seed,
-        max_attempts=300,
-    )
-    assert result, result.reason
-    return result.q
-
-
-@pytest.fixture(scope="module")
-def blocked(panda: RobotModel):
-    checker = CollisionChecker(panda, _scene())
-    start = _ik(panda, checker, (0.5, -0.3, 0.2))
-    goal = _ik(panda, checker, (0.5, 0.3, 0.2))
-    assert not checker.check_motion(start, goal)
-    return checker, start, goal
 
 
 def _space(checker: CollisionChecker, start: np.ndarray, metric: str = "l2", weights=None):
@@ -91,15 +47,6 @@ def _raw_path(checker: CollisionChecker, start, goal, seed: int) -> np.ndarray:
     return result.path[:, ARM]
 
 
-def _dense_exact_valid(checker: CollisionChecker, path: np.ndarray) -> bool:
-    """Coal only, no robot point moving more than 5 mm between checked states."""
-    for a, b in itertools.pairwise(path):
-        for q in checker.motion_states(a, b, resolution=0.005):
-            if not checker.is_valid_exact(q):
-                return False
-    return True
-
-
 def _full(start: np.ndarray, path: np.ndarray) -> np.ndarray:
     full = np.tile(start, (len(path), 1))
     full[:, ARM] = path
@@ -107,7 +54,7 @@ def _full(start: np.ndarray, path: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_shortened_paths_pass_the_dense_exact_check(seed: int, blocked) -> None:
+def test_shortened_paths_pass_the_dense_exact_check(helpers, seed: int, blocked) -> None:
     """Every shortened path is certified, each of its edges free continuously, and free under
     coal every 5 mm; it is no longer than the planner's path and has the same ends."""
     checker, start, goal = blocked
@@ -122,7 +69,7 @@ def test_shortened_paths_pass_the_dense_exact_check(seed: int, blocked) -> None:
     full = _full(start, result.path)
     for a, b in itertools.pairwise(full):
         assert checker.check_motion(a, b, continuous=True)
-    assert _dense_exact_valid(checker, full)
+    assert helpers.dense_exact_valid(checker, full)
     assert result.motion_checks > 0 and result.state_checks >= result.motion_checks
 
 
@@ -188,7 +135,7 @@ def test_an_edge_that_collides_is_never_called_proven(panda: RobotModel, blocked
     assert np.array_equal(start, full[0])
 
 
-def test_plan_shortens_rrt_connect_paths_with_it(blocked, monkeypatch) -> None:
+def test_plan_shortens_rrt_connect_paths_with_it(helpers, blocked, monkeypatch) -> None:
     """``plan()`` shortens the compiled RRT-Connect's path with the compiled shortcutter by
     default (certified as it is made), and with OMPL's simplifier when told to."""
     checker, start, goal = blocked
@@ -206,7 +153,7 @@ def test_plan_shortens_rrt_connect_paths_with_it(blocked, monkeypatch) -> None:
     assert 1 == len(calls)
     assert result.stats.certified
     assert result.stats.length_after < result.stats.length_before
-    assert _dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
 
     ompl = plan(
         PlanningProblem(checker, start, [goal], seed=0, direct_connection=False, simplifier="ompl")

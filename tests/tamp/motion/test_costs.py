@@ -7,27 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from tamp.core.collision import CollisionChecker
 from tamp.core.kinematics import frame_pose
-from tamp.core.robot_model import RobotModel, load_robot
-from tamp.core.scene import Scene, WorldObject
-from tamp.core.shapes import Box
-from tamp.core.transforms import make_pose
 from tamp.errors import InputError
 from tamp.motion.cartesian import cartesian_relative
 from tamp.motion.costs import clearance, duration, frame_path_length, joint_path_length
 from tamp.motion.trajectory import JointTrajectory
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
-
-
-@pytest.fixture(scope="module")
-def table_checker(panda: RobotModel) -> CollisionChecker:
-    table = WorldObject("table", Box((0.8, 1.2, 0.05)), make_pose([0.55, 0.0, 0.1]))
-    return CollisionChecker(panda, Scene([table]))
 
 
 def test_joint_path_length_sums_euclidean_steps() -> None:

@@ -6,23 +6,10 @@ import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
-from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
-from tamp.core.transforms import make_pose
 from tamp.errors import InputError
 from tamp.motion.interpolation import StopReason, gripper_motion, interpolate
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
-
-
-@pytest.fixture(scope="module")
-def table_checker(panda: RobotModel) -> CollisionChecker:
-    table = WorldObject("table", Box((0.8, 1.2, 0.05)), make_pose([0.55, 0.0, 0.1]))
-    return CollisionChecker(panda, Scene([table]))
 
 
 def test_free_interpolation_completes_with_the_ends(panda, table_checker) -> None:

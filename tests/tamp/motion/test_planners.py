@@ -7,14 +7,12 @@ end exactly at the start and goal, and give the same path for the same seed.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
 from tamp.core.kinematics import solve_ik
-from tamp.core.robot_model import RobotModel, load_robot
+from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
@@ -24,25 +22,6 @@ from tamp.motion.roadmap import Roadmap
 
 #: tool z axis pointing along world +x (reaching forwards)
 R_FORWARD = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
-
-
-def _ik(robot: RobotModel, checker: CollisionChecker, xyz, R) -> np.ndarray:
-    result = solve_ik(
-        robot,
-        "panda_tool",
-        make_pose(xyz, R=R),
-        q_seed=robot.named_pose("ready"),
-        checker=checker,
-        rng=0,
-        max_attempts=300,
-    )
-    assert result, result.reason
-    return result.q
 
 
 def window_scene(gap: float) -> Scene:
@@ -61,7 +40,7 @@ def window_scene(gap: float) -> Scene:
 
 
 @pytest.fixture(scope="module")
-def blocked(panda: RobotModel):
+def blocked(helpers, panda: RobotModel):
     """A box between two hand positions over a table: the straight line is blocked."""
     scene = Scene(
         [
@@ -71,33 +50,24 @@ def blocked(panda: RobotModel):
     )
     checker = CollisionChecker(panda, scene)
     down = np.diag([1.0, -1.0, -1.0])
-    start = _ik(panda, checker, (0.5, -0.3, 0.2), down)
-    goal = _ik(panda, checker, (0.5, 0.3, 0.2), down)
+    start = helpers.ik(panda, checker, (0.5, -0.3, 0.2), down)
+    goal = helpers.ik(panda, checker, (0.5, 0.3, 0.2), down)
     assert not checker.check_motion(start, goal)
     return checker, start, goal
 
 
 @pytest.fixture(scope="module")
-def narrow(panda: RobotModel):
+def narrow(helpers, panda: RobotModel):
     """Through an 18 cm window in a wall: a narrow passage."""
     checker = CollisionChecker(panda, window_scene(0.18))
-    start = _ik(panda, checker, (0.32, 0.0, 0.5), R_FORWARD)
-    goal = _ik(panda, checker, (0.60, 0.0, 0.45), R_FORWARD)
+    start = helpers.ik(panda, checker, (0.32, 0.0, 0.5), R_FORWARD)
+    goal = helpers.ik(panda, checker, (0.60, 0.0, 0.45), R_FORWARD)
     assert not checker.check_motion(start, goal)
     return checker, start, goal
 
 
-def dense_exact_valid(checker: CollisionChecker, path: np.ndarray) -> bool:
-    """Independent check: coal only, no robot point moves more than 5 mm between states."""
-    for a, b in itertools.pairwise(path):
-        for q in checker.motion_states(a, b, resolution=0.005):
-            if not checker.is_valid_exact(q):
-                return False
-    return True
-
-
 @pytest.mark.parametrize("planner", PLANNERS)
-def test_every_planner_solves_and_returns_a_valid_path(planner: str, blocked) -> None:
+def test_every_planner_solves_and_returns_a_valid_path(helpers, planner: str, blocked) -> None:
     """Each planner solves the blocked scene; the path is valid, exact at both ends, and the
     same seed gives the same path."""
     checker, start, goal = blocked
@@ -106,7 +76,7 @@ def test_every_planner_solves_and_returns_a_valid_path(planner: str, blocked) ->
     assert PlanStatus.EXACT == result.status, result.message
     assert np.array_equal(start, result.path[0])
     assert np.array_equal(goal, result.path[-1])
-    assert dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
     assert result.stats.length_after <= result.stats.length_before + 1e-9
     if planner in NONDETERMINISTIC:
         pytest.skip(f"{planner}: OMPL checks for a solution in a second thread (see docs)")
@@ -115,18 +85,18 @@ def test_every_planner_solves_and_returns_a_valid_path(planner: str, blocked) ->
 
 
 @pytest.mark.parametrize("planner", ["est", "biest"])
-def test_est_and_biest_solve_a_narrow_passage(planner: str, narrow) -> None:
+def test_est_and_biest_solve_a_narrow_passage(helpers, planner: str, narrow) -> None:
     """EST and BiEST get the hand through an 18 cm window."""
     checker, start, goal = narrow
     result = plan(PlanningProblem(checker, start, [goal], planner=planner, time_limit=60.0, seed=1))
     assert PlanStatus.EXACT == result.status, result.message
-    assert dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
 
 
-def test_multi_goal_reports_the_goal_it_reached(panda: RobotModel, blocked) -> None:
+def test_multi_goal_reports_the_goal_it_reached(helpers, panda: RobotModel, blocked) -> None:
     """With goals in collision and one free, the planner reaches the free one and says so."""
     checker, start, goal = blocked
-    inside_block = _ik(
+    inside_block = helpers.ik(
         panda, CollisionChecker(panda, Scene()), (0.5, 0.0, 0.25), np.diag([1.0, -1.0, -1.0])
     )
     result = plan(PlanningProblem(checker, start, [inside_block, goal, inside_block], seed=0))
@@ -150,10 +120,12 @@ def test_multi_goal_picks_any_reachable_goal(panda: RobotModel, blocked) -> None
     assert np.array_equal(goals[result.goal_index], result.path[-1])
 
 
-def test_start_or_goal_in_collision_is_a_status_naming_the_pair(panda: RobotModel, blocked) -> None:
+def test_start_or_goal_in_collision_is_a_status_naming_the_pair(
+    helpers, panda: RobotModel, blocked
+) -> None:
     """A colliding start or goal gives INVALID_START / INVALID_GOAL and names the pair."""
     checker, start, goal = blocked
-    inside = _ik(
+    inside = helpers.ik(
         panda, CollisionChecker(panda, Scene()), (0.5, 0.0, 0.25), np.diag([1.0, -1.0, -1.0])
     )
     result = plan(PlanningProblem(checker, inside, [goal]))
@@ -184,7 +156,7 @@ def test_bad_requests_raise(blocked) -> None:
         plan(PlanningProblem(checker, start, [moved]))
 
 
-def test_weighted_and_l1_metrics(blocked) -> None:
+def test_weighted_and_l1_metrics(helpers, blocked) -> None:
     """A weighted L2 metric works with OMPL's planners and ours, L1 with EST and RRT-Connect."""
     checker, start, goal = blocked
     weights = [2.0, 2.0, 1.5, 1.5, 1.0, 1.0, 0.5]
@@ -194,11 +166,11 @@ def test_weighted_and_l1_metrics(blocked) -> None:
                 checker, start, [goal], planner=planner, metric="weighted_l2", weights=weights
             )
         )
-        assert result and dense_exact_valid(checker, result.path)
+        assert result and helpers.dense_exact_valid(checker, result.path)
     result = plan(PlanningProblem(checker, start, [goal], metric="l1", seed=2))
-    assert result and dense_exact_valid(checker, result.path)
+    assert result and helpers.dense_exact_valid(checker, result.path)
     result = plan(PlanningProblem(checker, start, [goal], planner="biest", metric="l1", seed=2))
-    assert result and dense_exact_valid(checker, result.path)
+    assert result and helpers.dense_exact_valid(checker, result.path)
 
 
 def test_anytime_mode_improves_or_keeps_the_first_solution(blocked) -> None:
@@ -225,7 +197,7 @@ def test_anytime_mode_improves_or_keeps_the_first_solution(blocked) -> None:
     assert anytime.stats.length_before <= first.stats.length_before + 1e-9
 
 
-def test_roadmap_is_reused_across_queries(panda: RobotModel, blocked) -> None:
+def test_roadmap_is_reused_across_queries(helpers, panda: RobotModel, blocked) -> None:
     """A roadmap answers several queries in one scene and keeps its milestones between them."""
     checker, start, goal = blocked
     roadmap = Roadmap(checker, start, seed=0)
@@ -233,9 +205,9 @@ def test_roadmap_is_reused_across_queries(panda: RobotModel, blocked) -> None:
     grown = roadmap.milestones
     assert grown > 10
     first = roadmap.query(start, [goal])
-    assert first and dense_exact_valid(checker, first.path)
+    assert first and helpers.dense_exact_valid(checker, first.path)
     assert roadmap.milestones >= grown
     back = roadmap.query(goal, [start])
-    assert back and dense_exact_valid(checker, back.path)
+    assert back and helpers.dense_exact_valid(checker, back.path)
     assert np.array_equal(start, back.path[-1])
     assert 2 == roadmap.queries

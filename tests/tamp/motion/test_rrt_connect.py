@@ -5,14 +5,11 @@ problem to OMPL's RRT-Connect."""
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
-from tamp.core.kinematics import solve_ik
-from tamp.core.robot_model import RobotModel, load_robot
+from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
@@ -22,59 +19,9 @@ from tamp.motion.group_space import GroupSpace
 from tamp.motion.metrics import make_metric
 from tamp.motion.planning import PlanningProblem, PlanStatus, plan
 
-DOWN = np.diag([1.0, -1.0, -1.0])
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
-
-
-def _scene() -> Scene:
-    """A table with a tall block between two hand positions, and a shelf board above."""
-    return Scene(
-        [
-            WorldObject("table", Box((0.8, 1.6, 0.04)), make_pose((0.7, 0.0, -0.02))),
-            WorldObject("block", Box((0.3, 0.1, 0.5)), make_pose((0.5, 0.0, 0.25))),
-            WorldObject("board", Box((0.4, 0.8, 0.02)), make_pose((0.55, 0.0, 0.75))),
-        ]
-    )
-
-
-def _ik(robot: RobotModel, checker: CollisionChecker, xyz, seed: int = 0) -> np.ndarray:
-    result = solve_ik(
-        robot,
-        "panda_tool",
-        make_pose(xyz, R=DOWN),
-        q_seed=robot.named_pose("ready"),
-        checker=checker,
-        rng=seed,
-        max_attempts=300,
-    )
-    assert result, result.reason
-    return result.q
-
-
-@pytest.fixture(scope="module")
-def blocked(panda: RobotModel):
-    checker = CollisionChecker(panda, _scene())
-    start = _ik(panda, checker, (0.5, -0.3, 0.2))
-    goal = _ik(panda, checker, (0.5, 0.3, 0.2))
-    assert not checker.check_motion(start, goal)
-    return checker, start, goal
-
-
-def _dense_exact_valid(checker: CollisionChecker, path: np.ndarray) -> bool:
-    """Coal only, no robot point moving more than 5 mm between checked states."""
-    for a, b in itertools.pairwise(path):
-        for q in checker.motion_states(a, b, resolution=0.005):
-            if not checker.is_valid_exact(q):
-                return False
-    return True
-
 
 @pytest.mark.parametrize("seed", range(4))
-def test_raw_paths_are_free_under_a_dense_exact_check(seed: int, blocked) -> None:
+def test_raw_paths_are_free_under_a_dense_exact_check(helpers, seed: int, blocked) -> None:
     """The planner's own edges (no simplification, no certification) pass coal every 5 mm."""
     checker, start, goal = blocked
     result = plan(
@@ -84,11 +31,11 @@ def test_raw_paths_are_free_under_a_dense_exact_check(seed: int, blocked) -> Non
     )
     assert PlanStatus.EXACT == result.status, result.message
     assert len(result.path) > 2  # planned around the block, not the straight line
-    assert _dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
     assert result.stats.motion_checks > 0 and result.stats.state_checks > 0
 
 
-def test_continuous_paths_are_certified_without_a_second_check(blocked) -> None:
+def test_continuous_paths_are_certified_without_a_second_check(helpers, blocked) -> None:
     """Planned with continuous checks, every edge is proven already: the path is certified."""
     checker, start, goal = blocked
     checker.continuous = True
@@ -98,24 +45,24 @@ def test_continuous_paths_are_certified_without_a_second_check(blocked) -> None:
         checker.continuous = False
     assert PlanStatus.EXACT == result.status, result.message
     assert result.stats.certified
-    assert _dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
 
 
-def test_reaches_one_of_several_goals_and_says_which(panda: RobotModel, blocked) -> None:
+def test_reaches_one_of_several_goals_and_says_which(helpers, panda: RobotModel, blocked) -> None:
     """With several goals the path ends exactly at the one reported."""
     checker, start, goal = blocked
-    other = _ik(panda, checker, (0.45, 0.35, 0.25), seed=1)
+    other = helpers.ik(panda, checker, (0.45, 0.35, 0.25), seed=1)
     goals = [other, goal]
     result = plan(PlanningProblem(checker, start, goals, seed=2, direct_connection=False))
     assert PlanStatus.EXACT == result.status, result.message
     assert np.array_equal(goals[result.goal_index], result.path[-1])
 
 
-def test_a_free_straight_line_is_the_path_certified(panda: RobotModel, blocked) -> None:
+def test_a_free_straight_line_is_the_path_certified(helpers, panda: RobotModel, blocked) -> None:
     """When the straight line to a goal is free (checked continuously in the compiled call),
     it is the path: two states, certified with no second check, free under coal every 5 mm."""
     checker, start, _ = blocked
-    near = _ik(panda, checker, (0.45, -0.3, 0.25), seed=3)
+    near = helpers.ik(panda, checker, (0.45, -0.3, 0.25), seed=3)
     assert checker.check_motion(start, near, continuous=True)
     checks = checker.stats.motion_checks
     result = plan(PlanningProblem(checker, start, [near], seed=0))
@@ -124,10 +71,10 @@ def test_a_free_straight_line_is_the_path_certified(panda: RobotModel, blocked) 
     assert np.array_equal(start, result.path[0]) and np.array_equal(near, result.path[-1])
     assert result.stats.certified
     assert 1 == checker.stats.motion_checks - checks  # the line, and certification looked it up
-    assert _dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
 
 
-def test_the_line_goes_to_the_nearest_goal_it_reaches(panda: RobotModel, blocked) -> None:
+def test_the_line_goes_to_the_nearest_goal_it_reaches(helpers, panda: RobotModel, blocked) -> None:
     """Of several goals, the lines are tried nearest first, and one that collides is passed
     over for a farther goal whose line is free; without the straight line the trees plan."""
     checker, start, goal = blocked  # the line to ``goal`` crosses the block
@@ -140,7 +87,7 @@ def test_the_line_goes_to_the_nearest_goal_it_reaches(panda: RobotModel, blocked
     assert PlanStatus.EXACT == result.status, result.message
     assert 1 == result.goal_index
     assert 2 == len(result.path)
-    near = _ik(panda, checker, (0.45, -0.3, 0.25), seed=3)  # nearer still, its line free too
+    near = helpers.ik(panda, checker, (0.45, -0.3, 0.25), seed=3)  # nearer still, its line free too
     assert np.linalg.norm(near - start) < np.linalg.norm(goal - start)
     result = plan(PlanningProblem(checker, start, [far, goal, near], seed=0, simplify=False))
     assert 2 == result.goal_index
@@ -182,11 +129,11 @@ def test_an_unreachable_goal_times_out(panda: RobotModel) -> None:
     assert result.tree_size > 256
 
 
-def test_without_compiled_geometry_omp_plans_instead(panda: RobotModel) -> None:
+def test_without_compiled_geometry_omp_plans_instead(helpers, panda: RobotModel) -> None:
     """A checker without compiled exact geometry still gets a valid path (OMPL's RRT-Connect)."""
-    checker = CollisionChecker(panda, _scene(), use_gjk=False)
-    start = _ik(panda, checker, (0.5, -0.3, 0.2))
-    goal = _ik(panda, checker, (0.5, 0.3, 0.2))
+    checker = CollisionChecker(panda, helpers.blocked_scene(), use_gjk=False)
+    start = helpers.ik(panda, checker, (0.5, -0.3, 0.2))
+    goal = helpers.ik(panda, checker, (0.5, 0.3, 0.2))
     space = GroupSpace(
         checker, np.arange(7), start.copy(), panda.lower[:7], panda.upper[:7],
         make_metric("l2", 7), 0.01,
@@ -194,7 +141,7 @@ def test_without_compiled_geometry_omp_plans_instead(panda: RobotModel) -> None:
     assert not rrt_connect.available(space)
     result = plan(PlanningProblem(checker, start, [goal], seed=0, time_limit=20.0))
     assert PlanStatus.EXACT == result.status, result.message
-    assert _dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)
 
 
 def test_bad_range_is_refused(blocked) -> None:
@@ -221,7 +168,9 @@ def test_bad_dynamic_domain_is_refused(blocked) -> None:
 
 
 @pytest.mark.parametrize("domain", [0.0, 0.5])
-def test_with_or_without_dynamic_domains_the_paths_are_free(domain: float, blocked) -> None:
+def test_with_or_without_dynamic_domains_the_paths_are_free(
+    helpers, domain: float, blocked
+) -> None:
     """With the domains off (0: every sample taken) or small, the planner still plans around
     the block, and its raw edges pass coal every 5 mm."""
     checker, start, goal = blocked
@@ -240,4 +189,4 @@ def test_with_or_without_dynamic_domains_the_paths_are_free(domain: float, block
     )
     assert PlanStatus.EXACT == result.status, result.message
     assert len(result.path) > 2
-    assert _dense_exact_valid(checker, result.path)
+    assert helpers.dense_exact_valid(checker, result.path)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
-from tamp.core.robot_model import RobotModel, load_robot
+from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
@@ -16,11 +16,6 @@ from tamp.motion.smoothing import perturb, reduce_vertices, shortcut, simplify, 
 
 #: An arm configuration high above a pillar in front of the robot (rad, joints 1-7).
 VIA = (0.28, -1.83, -1.06, -1.29, 0.84, 2.62, -0.05)
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
 
 
 @pytest.fixture(scope="module")

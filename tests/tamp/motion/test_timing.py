@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
-from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
@@ -24,11 +23,6 @@ DATA = Path(__file__).resolve().parent / "data"
 
 #: Relative slack allowed on the limits for floating-point rounding.
 TOLERANCE = 1e-6
-
-
-@pytest.fixture(scope="module")
-def panda() -> RobotModel:
-    return load_robot("panda")
 
 
 @pytest.fixture(scope="module")
