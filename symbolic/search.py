@@ -231,112 +231,14 @@ def astar_steps(
     name = "astar" if weight == 1.0 else f"wastar(w={weight:g})"
     clock = _Clock(limits)
     init = space.task.init
-    if getattr(heuristic, "incremental", False):
-        return (yield from _astar_incremental(space, heuristic, weight, reopen, clock, name))
-    h0 = heuristic(init)
+    lazy = _LazyLMCut(heuristic) if getattr(heuristic, "incremental", False) else None
+    h0 = heuristic(init) if lazy is None else lazy.start(init)
     evaluated = 1
     if h0 == INF:
         stats = SearchStatistics(evaluated=1, dead_ends=1, initial_h=h0, time_s=clock.elapsed())
         return SearchResult(SearchStatus.UNSOLVABLE, None, stats, name, heuristic.name)
     g: dict[int, float] = {init: 0.0}
-    h_cache: dict[int, float] = {init: h0}
-    parent: dict[int, tuple[int, int] | None] = {init: None}
-    closed: set[int] = set()
-    counter = 0
-    open_list: list[tuple[float, float, int, float, int]] = [(weight * h0, h0, 0, 0.0, init)]
-    pop = heapq.heappop
-    push = heapq.heappush
-    applicable = space.applicable
-    successor = space.successor
-    is_goal = space.is_goal
-    costs = space.costs
-    expanded = generated = reopened = dead_ends = 0
-    status = SearchStatus.UNSOLVABLE
-    while open_list:
-        _f, _h, _c, g_entry, state = pop(open_list)
-        if g_entry > g[state]:
-            continue
-        if state in closed:
-            if not reopen:
-                continue
-            reopened += 1
-        if is_goal(state):
-            plan, actions = _plan(space, parent, state)
-            stats = SearchStatistics(
-                expanded, generated, evaluated, reopened, dead_ends, h0, clock.elapsed()
-            )
-            return SearchResult(SearchStatus.SOLVED, plan, stats, name, heuristic.name, actions)
-        stop = clock.exceeded(expanded)
-        if stop is not None:
-            status = stop
-            break
-        closed.add(state)
-        expanded += 1
-        if expanded & _YIELD_MASK == 0:
-            yield
-        for a in applicable(state):
-            child = successor(state, a)
-            generated += 1
-            g_child = g_entry + costs[a]
-            old = g.get(child)
-            if old is not None and g_child >= old:
-                continue
-            if old is not None and not reopen and child in closed:
-                continue
-            h_child = h_cache.get(child)
-            if h_child is None:
-                h_child = heuristic(child)
-                evaluated += 1
-                h_cache[child] = h_child
-                if evaluated & _CLOCK_MASK == 0 and clock.out_of_time():
-                    status = SearchStatus.TIME_LIMIT
-                    break
-            if h_child == INF:
-                dead_ends += 1
-                continue
-            g[child] = g_child
-            parent[child] = (state, a)
-            counter -= 1
-            push(open_list, (g_child + weight * h_child, h_child, counter, g_child, child))
-        if status is SearchStatus.TIME_LIMIT:
-            break
-    stats = SearchStatistics(
-        expanded, generated, evaluated, reopened, dead_ends, h0, clock.elapsed()
-    )
-    return SearchResult(status, None, stats, name, heuristic.name)
-
-
-def _astar_incremental(
-    space: SuccessorGenerator,
-    heuristic: Heuristic,
-    weight: float,
-    reopen: bool,
-    clock: _Clock,
-    name: str,
-) -> Generator[None, None, SearchResult]:
-    """A* with lazy, incremental LM-cut (the protocol of :func:`astar`).
-
-    A successor enters the open list with the cheap estimate of the parent's landmarks that it
-    inherits (:meth:`LMCutHeuristic.inherit`); the full heuristic is computed only when it
-    reaches the front (lazy A*, Tolpin et al. 2013), starting from those landmarks
-    (incremental LM-cut, Pommerening & Helmert 2013). If the full value is larger the state
-    goes back with it, so states are still expanded in order of their true f.
-    """
-    init = space.task.init
-    h0, landmarks0 = heuristic.evaluate(init)  # type: ignore[attr-defined]
-    inherit = heuristic.inherit  # type: ignore[attr-defined]
-    evaluate_from = heuristic.evaluate_from  # type: ignore[attr-defined]
-    evaluate = heuristic.evaluate  # type: ignore[attr-defined]
-    evaluated = 1
-    if h0 == INF:
-        stats = SearchStatistics(evaluated=1, dead_ends=1, initial_h=h0, time_s=clock.elapsed())
-        return SearchResult(SearchStatus.UNSOLVABLE, None, stats, name, heuristic.name)
-    g: dict[int, float] = {init: 0.0}
-    # A state is either estimated (its inherited landmarks wait in ``estimate``) or evaluated
-    # (its value in ``h_exact`` and, until it is expanded, its landmarks in ``landmarks_of``).
-    h_exact: dict[int, float] = {init: h0}
-    landmarks_of: dict[int, tuple] = {init: landmarks0}
-    estimate: dict[int, tuple[tuple, float]] = {}
+    h_cache: dict[int, float] = {init: h0}  # (eager evaluation: every state's h)
     parent: dict[int, tuple[int, int] | None] = {init: None}
     closed: set[int] = set()
     counter = 0
@@ -357,20 +259,17 @@ def _astar_incremental(
             if not reopen:
                 continue
             reopened += 1
-        h_state = h_exact.get(state)
-        if h_state is None:
-            inherited, inherited_value = estimate.pop(state)
-            h_state, landmarks = evaluate_from(state, inherited, inherited_value)
+        if lazy is not None and not lazy.is_exact(state):
+            # lazy A*: the state entered with an estimate; its full value now
+            h_state = lazy.evaluate_popped(state)
             evaluated += 1
             if evaluated & _CLOCK_MASK == 0 and clock.out_of_time():
                 status = SearchStatus.TIME_LIMIT
                 break
-            h_exact[state] = h_state
             if h_state == INF:
                 dead_ends += 1
                 continue
-            landmarks_of[state] = landmarks
-            if h_state > h_entry:
+            if h_state > h_entry:  # back in, in order of its true f
                 counter -= 1
                 push(open_list, (g_entry + weight * h_state, h_state, counter, g_entry, state))
                 continue
@@ -388,10 +287,8 @@ def _astar_incremental(
         expanded += 1
         if expanded & _YIELD_MASK == 0:
             yield
-        landmarks = landmarks_of.pop(state, None)
-        if landmarks is None:
-            _, landmarks = evaluate(state)
-            evaluated += 1
+        if lazy is not None:
+            evaluated += lazy.expand(state)
         for a in applicable(state):
             child = successor(state, a)
             generated += 1
@@ -401,24 +298,101 @@ def _astar_incremental(
                 continue
             if old is not None and not reopen and child in closed:
                 continue
-            h_child = h_exact.get(child)
-            if h_child is None:
-                inherited, h_child = inherit(landmarks, a)
-                previous = estimate.get(child)
-                if previous is None or previous[1] < h_child:
-                    estimate[child] = (inherited, h_child)
-                else:
-                    h_child = previous[1]
-            elif h_child == INF:
-                continue
+            if lazy is not None:
+                h_child = lazy.estimate(child, a)
+                if h_child is None:  # known to be a dead end
+                    continue
+            else:
+                h_child = h_cache.get(child)
+                if h_child is None:
+                    h_child = heuristic(child)
+                    evaluated += 1
+                    h_cache[child] = h_child
+                    if evaluated & _CLOCK_MASK == 0 and clock.out_of_time():
+                        status = SearchStatus.TIME_LIMIT
+                        break
+                if h_child == INF:
+                    dead_ends += 1
+                    continue
             g[child] = g_child
             parent[child] = (state, a)
             counter -= 1
             push(open_list, (g_child + weight * h_child, h_child, counter, g_child, child))
+        if status is SearchStatus.TIME_LIMIT:
+            break
     stats = SearchStatistics(
         expanded, generated, evaluated, reopened, dead_ends, h0, clock.elapsed()
     )
     return SearchResult(status, None, stats, name, heuristic.name)
+
+
+class _LazyLMCut:
+    """A*'s evaluation with lazy, incremental LM-cut (a heuristic with ``incremental``).
+
+    A successor enters the open list with the cheap estimate of the parent's landmarks that it
+    inherits (:meth:`LMCutHeuristic.inherit`); the full heuristic is computed only when it
+    reaches the front (lazy A*, Tolpin et al. 2013), starting from those landmarks
+    (incremental LM-cut, Pommerening & Helmert 2013). If the full value is larger the state
+    goes back with it, so states are still expanded in order of their true f.
+
+    A state is either estimated (its inherited landmarks wait in ``estimates``) or evaluated
+    (its value in ``exact`` and, until it is expanded, its landmarks in ``landmarks_of``).
+    """
+
+    def __init__(self, heuristic: Heuristic) -> None:
+        self.inherit = heuristic.inherit  # type: ignore[attr-defined]
+        self.evaluate_from = heuristic.evaluate_from  # type: ignore[attr-defined]
+        self.evaluate = heuristic.evaluate  # type: ignore[attr-defined]
+        self.exact: dict[int, float] = {}
+        self.landmarks_of: dict[int, tuple] = {}
+        self.estimates: dict[int, tuple[tuple, float]] = {}
+        self.landmarks: tuple = ()  # of the state being expanded
+
+    def start(self, init: int) -> float:
+        """The initial state's full value."""
+        h0, landmarks0 = self.evaluate(init)
+        self.exact[init] = h0
+        self.landmarks_of[init] = landmarks0
+        return h0
+
+    def is_exact(self, state: int) -> bool:
+        """Whether ``state`` has its full value already."""
+        return state in self.exact
+
+    def evaluate_popped(self, state: int) -> float:
+        """The full value of an estimated ``state``, from the landmarks it inherited."""
+        inherited, inherited_value = self.estimates.pop(state)
+        h_state, landmarks = self.evaluate_from(state, inherited, inherited_value)
+        self.exact[state] = h_state
+        if h_state != INF:
+            self.landmarks_of[state] = landmarks
+        return h_state
+
+    def expand(self, state: int) -> int:
+        """Take ``state``'s landmarks for its successors; returns the evaluations it took (1
+        when they were gone: a state expanded again after re-opening)."""
+        landmarks = self.landmarks_of.pop(state, None)
+        if landmarks is None:
+            _, landmarks = self.evaluate(state)
+            self.landmarks = landmarks
+            return 1
+        self.landmarks = landmarks
+        return 0
+
+    def estimate(self, child: int, action: int) -> float | None:
+        """``child``'s value for the open list when reached by ``action`` from the state being
+        expanded: its full value if known (None for a dead end), else the best inherited
+        estimate so far."""
+        h_child = self.exact.get(child)
+        if h_child is not None:
+            return None if h_child == INF else h_child
+        inherited, h_child = self.inherit(self.landmarks, action)
+        previous = self.estimates.get(child)
+        if previous is None or previous[1] < h_child:
+            self.estimates[child] = (inherited, h_child)
+        else:
+            h_child = previous[1]
+        return h_child
 
 
 def greedy_best_first(
