@@ -13,8 +13,8 @@ from stages.builtin._common import (
 )
 from stages.builtin.compute_ik import ComputeIK
 from stages.builtin.generate_grasp_pose import GenerateGraspPose
+from stages.builtin.gripper import Gripper
 from stages.builtin.modify_scene import ModifyScene
-from stages.builtin.move_gripper import Gripper
 from stages.builtin.move_relative import MoveRelative
 from stages.container import SerialContainer
 from stages.solvers import CartesianPlanner, JointInterpolationPlanner, Solver

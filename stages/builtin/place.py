@@ -15,8 +15,8 @@ from stages.builtin._common import (
 )
 from stages.builtin.compute_ik import ComputeIK
 from stages.builtin.generate_place_pose import GeneratePlacePose
+from stages.builtin.gripper import Gripper
 from stages.builtin.modify_scene import ModifyScene
-from stages.builtin.move_gripper import Gripper
 from stages.builtin.move_relative import MoveRelative
 from stages.builtin.pick import GRASP_PROPERTIES
 from stages.container import SerialContainer
