@@ -24,6 +24,7 @@ import numpy as np
 from tamp.core import kinematics_kernels as kk
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene
+from tamp.core.seeds import as_generator
 from tamp.core.state import RobotState
 from tamp.core.transforms import as_pose, invert
 from tamp.errors import InputError
@@ -136,17 +137,6 @@ def _is_number(value: object) -> bool:
     return not isinstance(value, bool) and isinstance(value, int | float | np.number)
 
 
-def _generator(rng: np.random.Generator | int | None) -> np.random.Generator:
-    """A Generator from a Generator, a seed (int >= 0) or None; InputError otherwise."""
-    if isinstance(rng, np.random.Generator):
-        return rng
-    if rng is not None and (
-        isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0
-    ):
-        raise InputError(f"rng must be a numpy Generator or a seed >= 0, got {rng!r}")
-    return np.random.default_rng(rng)
-
-
 def solve_ik(
     robot: RobotModel,
     frame: str,
@@ -205,7 +195,7 @@ def solve_ik(
         active_idx = robot.group_indices(group)
     else:
         active_idx = np.array([robot.joint_index(j) for j in group], dtype=np.intp)
-    generator = _generator(rng)
+    generator = as_generator(rng)
     base = robot.neutral() if q_seed is None else robot.check_q(q_seed, "IK seed")
     joint, X_JF = robot.frame_in_joint(frame)
     chain = robot.chain_mask(frame)

@@ -35,6 +35,7 @@ from typing import Protocol
 import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION
+from tamp.core.seeds import as_generator
 from tamp.errors import InputError
 
 __all__ = [
@@ -88,14 +89,6 @@ def _as_path(path: np.ndarray) -> np.ndarray:
     if not np.isfinite(array).all():
         raise InputError("path: non-finite values")
     return array
-
-
-def _rng(rng: np.random.Generator | int | None) -> np.random.Generator:
-    if isinstance(rng, np.random.Generator):
-        return rng
-    if rng is None or isinstance(rng, int | np.integer):
-        return np.random.default_rng(rng)
-    raise InputError(f"rng must be a numpy Generator or an integer seed, got {type(rng).__name__}")
 
 
 def _check_options(resolution: float, time_limit: float | None) -> None:
@@ -188,7 +181,7 @@ def shortcut(
     _check_options(resolution, time_limit)
     if max_iterations < 0:
         raise InputError(f"max_iterations must be >= 0, got {max_iterations!r}")
-    generator = _rng(rng)
+    generator = as_generator(rng)
     failures_allowed = max_iterations if max_failures is None else int(max_failures)
     accepted = checks = iterations = failures = 0
     current = P
@@ -318,7 +311,7 @@ def perturb(
     _check_options(resolution, time_limit)
     if not math.isfinite(step_size) or step_size <= 0:
         raise InputError(f"step_size must be a positive angle in rad, got {step_size!r}")
-    generator = _rng(rng)
+    generator = as_generator(rng)
     if joints is None:
         idx = np.flatnonzero(np.ptp(P, axis=0) > 0)
     else:
@@ -373,7 +366,7 @@ def simplify(
     ``shortcut_iterations``), :func:`reduce_vertices` again, then :func:`smooth_bspline` with
     ``smooth_passes``. ``time_limit`` (s) bounds the shortcutting. Returns the path and each
     step's stats."""
-    generator = _rng(rng)
+    generator = as_generator(rng)
     stats = []
     current, s = reduce_vertices(path, checker, resolution=resolution)
     stats.append(s)
