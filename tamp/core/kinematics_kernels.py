@@ -2,7 +2,7 @@
 
 Pinocchio's Python API costs about 10-20 us per IK iteration in call overhead; this kernel runs
 an iteration in well under a microsecond, which lets IK use many restarts and still answer in a
-fraction of a millisecond. Its forward kinematics (:func:`tamp.core.collision_kernels.joint_poses`)
+fraction of a millisecond. Its forward kinematics (:func:`tamp.core.fk_kernels.joint_poses`)
 is checked against pinocchio in the tests.
 
 The solve: the error of frame F is ``e = (p_target - p_WF, log(R_target R_WF^T))`` in world
@@ -19,8 +19,8 @@ import math
 import numba as nb
 import numpy as np
 
-from tamp.core import collision_kernels, jit_cache
-from tamp.core.collision_kernels import joint_poses
+from tamp.core import fk_kernels, jit_cache
+from tamp.core.fk_kernels import joint_poses
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -341,5 +341,5 @@ def frame_poses_batch(Q, j_parent, j_place, j_axis, j_kind, joint, X_JF, out):
         frame_pose(T, joint, X_JF, out[i])
 
 
-# compiled code above calls collision_kernels' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (collision_kernels, collision_kernels.gk))
+# compiled code above calls fk_kernels' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (fk_kernels,))

@@ -33,9 +33,9 @@ from collections.abc import Sequence
 import numba as nb
 import numpy as np
 
-from tamp.core import collision_kernels, jit_cache
+from tamp.core import fk_kernels, jit_cache
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
-from tamp.core.collision_kernels import joint_poses, world_axis
+from tamp.core.fk_kernels import joint_poses, world_axis
 from tamp.core.kinematics import frame_pose
 from tamp.core.robot_model import RobotModel
 from tamp.core.transforms import as_pose
@@ -438,5 +438,5 @@ def cartesian_relative(
     return cartesian_path(robot, checker, q0, X_goal, frame=frame, **options)
 
 
-# compiled code above calls collision_kernels' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (collision_kernels, collision_kernels.gk))
+# compiled code above calls fk_kernels' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (fk_kernels,))

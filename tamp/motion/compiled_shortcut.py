@@ -53,8 +53,8 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from tamp.core import collision_kernels as kernels
 from tamp.core import jit_cache
+from tamp.core.collision import kernels
 from tamp.errors import InputError
 from tamp.motion.group_space import GroupSpace, edge_key
 
@@ -105,9 +105,8 @@ def _free(
         qa[indices[i]] = 0.5 * (xa[i] + xb[i])
     clock[0] += 1  # (stamps the fine-sphere centres this state computes in ``work``)
     status, _ = kernels.evaluate_state(
-        qa, model, exact, True, margin, rates, False, undecided, work[0], work[1], work[2],
-        work[3], work[4], work[5], work[6], work[7], clock[0], work[8], work[9], work[10],
-        work[11], work[12], 0.0, work[13], work[14], work[15], qa, qa, work[17], work[18],
+        qa, model, exact, True, margin, rates, False, undecided, work, clock[0],
+        0.0, qa, qa,
     )  # fmt: skip
     counters[1] += 1
     if status != kernels.FREE:
@@ -121,7 +120,7 @@ def _free(
         undecided, out, rates, work, clock,
     )  # fmt: skip
     counters[0] += 1
-    counters[1] += ctrl[3]
+    counters[1] += ctrl[kernels.CTRL_CHECKED]
     return code == kernels.MOTION_FREE
 
 
@@ -160,19 +159,13 @@ def _shorten(
     [0, 1) of the shortcut candidates: the first point at ``U[r, c, 0]`` of the path's length,
     the second ``2 U[r, c, 1] - 1`` times the round's span from it. See the module
     docstring."""
-    model = kernels._unpack(F, I)
-    exact = kernels._unpack_exact(GF, GI)
-    work = kernels._scratch(model)
+    model = kernels.unpack_model(F, I)
+    exact = kernels.unpack_exact(GF, GI)
+    work = kernels.make_scratch(model)
     clock = np.zeros(1, dtype=np.int64)
-    n_pairs = model[18].shape[0]
-    found = np.empty(steps_max + 2, dtype=np.bool_)
-    queue = np.empty((2 * steps_max + 4, 2), dtype=np.int64)
-    ivals = np.empty((4 * steps_max + 4096, 2))
-    ctrl = np.zeros(kernels.CTRL_SIZE, dtype=np.int64)
-    tcur = np.zeros(2)
-    undecided = np.zeros(n_pairs, dtype=np.bool_)
-    out = np.zeros(1)
-    rates = np.zeros(n_pairs)
+    found, queue, ivals, ctrl, tcur, undecided, out, rates = kernels.motion_work(
+        model, steps_max + 2, 4 * steps_max + 4096
+    )
     qa = base.copy()
     qb = base.copy()
     n, dim = X.shape
@@ -334,8 +327,7 @@ def available(space: GroupSpace) -> bool:
     """Whether the compiled shortcutter can check ``space``'s motions: the checker's sphere
     filter is on and its compiled exact geometry covers every pair (as for the compiled
     RRT-Connect)."""
-    checker = space.checker
-    return bool(checker.use_filter and checker._GF[0] > 0.0)
+    return bool(space.checker.use_filter and space.world.exact_everywhere)
 
 
 def _edge_flags(space: GroupSpace, path: np.ndarray) -> np.ndarray:
@@ -385,6 +377,7 @@ def shortcut_path(
     if not (isinstance(span, int | float) and 0.0 < span <= 1.0):
         raise InputError(f"span must be a fraction in (0, 1], got {span!r}")
     checker = space.checker
+    world = space.world
     if len(X) < 2:
         return ShortcutResult(X.copy(), np.zeros(0, dtype=np.bool_), True, 0, 0, 0, 0.0)
     if proven is None:
@@ -411,9 +404,9 @@ def shortcut_path(
     weights = np.ascontiguousarray(space.metric.weights, dtype=float)
     m, length = _shorten(
         X, proven_in, U, base, indices, levers, float(space.resolution), weights,
-        space.metric.kind == "l1", checker._F, checker._I, checker._GF, checker._GI,
-        checker.motion_margin(True), int(tries), float(min_gain), float(span), steps_max, P, flags,
-        counters,
+        space.metric.kind == "l1", world.filter_floats, world.filter_ints, world.exact_floats,
+        world.exact_ints, checker.motion_margin(True), int(tries), float(min_gain), float(span),
+        steps_max, P, flags, counters,
     )  # fmt: skip
     out = P[:m].copy()
     out[0], out[-1] = X[0], X[-1]  # (they are; bit for bit)
@@ -433,4 +426,4 @@ def shortcut_path(
 
 
 # compiled code above calls other modules' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (kernels, kernels.gk))
+jit_cache.refresh(__name__, (kernels, kernels.fk, kernels.gk))

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tamp.core.collision import CollisionChecker
+from tamp.core.collision import CollisionChecker, CollisionWorld
 from tamp.motion.metrics import Metric
 
 __all__ = [
@@ -96,12 +96,17 @@ class GroupSpace:
         return self._extent
 
     @property
+    def world(self) -> CollisionWorld:
+        """The checker's compiled collision world (what the compiled planners take)."""
+        return self.checker.world
+
+    @property
     def levers(self) -> np.ndarray:
-        """The checker's lever arms (bodies x joints, m) for every state of this space: widened
+        """The world's lever arms (bodies x joints, m) for every state of this space: widened
         for a prismatic joint whose range here is beyond what they assume. Computed once; read
         only, as the compiled motion checks take them."""
         if self._levers is None:
-            self._levers = self.checker._levers_for(self.full(self.lower), self.full(self.upper))
+            self._levers = self.world.levers_for(self.full(self.lower), self.full(self.upper))
         return self._levers
 
     def full(self, x: np.ndarray) -> np.ndarray:

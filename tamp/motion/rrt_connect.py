@@ -46,8 +46,8 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from tamp.core import collision_kernels as kernels
 from tamp.core import jit_cache
+from tamp.core.collision import kernels
 from tamp.errors import InputError
 from tamp.motion.group_space import (
     BackendResult,
@@ -151,19 +151,11 @@ def _run(
     lines first (then reset): to the goals (tree 1's roots) in ``goal_order``, checked
     continuously with the distance ``line_margin`` (m) to spare, so that a line that passes is
     certified. (Here rather than in Python: the line and the trees share one compiled call.)"""
-    model = kernels._unpack(F, I)
-    exact = kernels._unpack_exact(GF, GI)
-    work = kernels._scratch(model)
+    model = kernels.unpack_model(F, I)
+    exact = kernels.unpack_exact(GF, GI)
+    work = kernels.make_scratch(model)
     clock = np.zeros(1, dtype=np.int64)
-    n_pairs = model[18].shape[0]
-    found = np.empty(256, dtype=np.bool_)
-    queue = np.empty((514, 2), dtype=np.int64)
-    ivals = np.empty((4096, 2))
-    ctrl = np.zeros(kernels.CTRL_SIZE, dtype=np.int64)
-    tcur = np.zeros(2)
-    undecided = np.zeros(n_pairs, dtype=np.bool_)
-    out = np.zeros(1)
-    rates = np.zeros(n_pairs)
+    found, queue, ivals, ctrl, tcur, undecided, out, rates = kernels.motion_work(model, 256, 4096)
     qa = base.copy()
     qb = base.copy()
     dim = X.shape[2]
@@ -186,12 +178,12 @@ def _run(
                     qa, qb, levers, resolution, True, model, exact, line_margin, found, queue,
                     ivals, ctrl, tcur, undecided, out, rates, work, clock,
                 )  # fmt: skip
-                if code != -1:
+                if code != kernels.MOTION_SCRATCH_SHORT:
                     break
                 found = np.empty(2 * (steps + 1), dtype=np.bool_)
                 queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
             counters[1] += 1
-            counters[2] += ctrl[3]
+            counters[2] += ctrl[kernels.CTRL_CHECKED]
             if code == kernels.MOTION_FREE:
                 meet[0] = 0
                 meet[1] = g
@@ -228,10 +220,8 @@ def _run(
                 # paths, 5-10 % less planning time, most on cage)
                 clock[0] += 1
                 status, _ = kernels.evaluate_state(
-                    qb, model, exact, True, margin, rates, False, undecided, work[0], work[1],
-                    work[2], work[3], work[4], work[5], work[6], work[7], clock[0], work[8],
-                    work[9], work[10], work[11], work[12], 0.0, work[13], work[14], work[15],
-                    qb, qb, work[17], work[18],
+                    qb, model, exact, True, margin, rates, False, undecided, work, clock[0], 0.0,
+                    qb, qb,
                 )  # fmt: skip
                 counters[2] += 1
                 if status != kernels.FREE:
@@ -243,12 +233,12 @@ def _run(
                             qa, qb, levers, resolution, continuous, model, exact, margin, found,
                             queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
                         )  # fmt: skip
-                        if code != -1:
+                        if code != kernels.MOTION_SCRATCH_SHORT:
                             break
                         found = np.empty(2 * (steps + 1), dtype=np.bool_)
                         queue = np.empty((4 * steps + 4, 2), dtype=np.int64)
                     counters[1] += 1
-                    counters[2] += ctrl[3]
+                    counters[2] += ctrl[kernels.CTRL_CHECKED]
                 if phase == 0 and domain > 0.0:
                     r = radius[t, near]
                     if code != kernels.MOTION_FREE:
@@ -268,7 +258,7 @@ def _run(
                 for i in range(dim):
                     X[t, m, i] = x_new[i]
                 parent[t, m] = near
-                proven[t, m] = ctrl[7] == 1
+                proven[t, m] = ctrl[kernels.CTRL_PROVEN] == 1
                 radius[t, m] = math.inf
                 n[t] = m + 1
                 added = m
@@ -290,9 +280,9 @@ def _run(
 
 def available(space: GroupSpace) -> bool:
     """Whether the compiled planner can check ``space``'s motions: the checker's sphere filter
-    is on and its compiled exact geometry covers every pair (else OMPL's RRT-Connect runs)."""
-    checker = space.checker
-    return bool(checker.use_filter and checker._GF[0] > 0.0)
+    is on and its collision world's compiled exact geometry covers every pair (else OMPL's
+    RRT-Connect runs)."""
+    return bool(space.checker.use_filter and space.world.exact_everywhere)
 
 
 def _chain(parent: list[int], node: int) -> list[int]:
@@ -352,6 +342,7 @@ def solve(
         )
     domain = float(domain)
     checker = space.checker
+    world = space.world
     dim = space.dim
     base = np.ascontiguousarray(space.base, dtype=float)
     indices = np.ascontiguousarray(space.indices, dtype=np.int64)
@@ -383,8 +374,9 @@ def solve(
     def run(samples: np.ndarray, k: int) -> tuple[int, int]:
         return _run(
             samples, k, X, parent, proven, radius, n, step, domain, weights, l1, base, indices,
-            levers, float(space.resolution), bool(space.continuous), checker._F, checker._I,
-            checker._GF, checker._GI, margin, counters, meet, goal_order, line_margin,
+            levers, float(space.resolution), bool(space.continuous), world.filter_floats,
+            world.filter_ints, world.exact_floats, world.exact_ints, margin, counters, meet,
+            goal_order, line_margin,
         )  # fmt: skip
 
     if not _COMPILED:
@@ -452,4 +444,4 @@ def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray, radius: np.nda
 
 
 # compiled code above calls other modules' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (kernels, kernels.gk))
+jit_cache.refresh(__name__, (kernels, kernels.fk, kernels.gk))

@@ -33,9 +33,9 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from tamp.core import collision_kernels, jit_cache
+from tamp.core import fk_kernels, jit_cache
 from tamp.core.collision import CollisionChecker
-from tamp.core.collision_kernels import joint_poses
+from tamp.core.fk_kernels import joint_poses
 from tamp.errors import InputError
 
 __all__ = ["Contacts", "PairDistance", "SignedDistanceModel", "distance_model_for"]
@@ -549,5 +549,5 @@ def distance_model_for(checker: CollisionChecker) -> SignedDistanceModel:
     return model
 
 
-# compiled code above calls collision_kernels' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (collision_kernels, collision_kernels.gk))
+# compiled code above calls fk_kernels' (numba's cache would keep an old copy of it)
+jit_cache.refresh(__name__, (fk_kernels,))

@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tamp.core import collision_kernels as kernels
-from tamp.core.collision import CollisionChecker, checker_for
+from tamp.core.collision import CollisionChecker, checker_for, kernels
 from tamp.core.kinematics import attach_object, frame_pose
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene, WorldObject
@@ -176,8 +175,9 @@ def test_motions_called_free_are_free_under_a_dense_exact_check(
 def _sphere_surface_points(checker: CollisionChecker, rng: np.random.Generator) -> list:
     """Per body, points (n, 3) in its joint frame: 8 on the surface of each outer sphere."""
     local = []
-    for b in range(len(checker._b_joint)):
-        rows = checker._outer[checker._b_outer[b] : checker._b_outer[b + 1]]
+    model, _ = checker.world.kernel_models()
+    for b in range(checker.world.n_bodies):
+        rows = model.outer[model.b_outer[b] : model.b_outer[b + 1]]
         u = rng.normal(size=(len(rows), 8, 3))
         u /= np.linalg.norm(u, axis=2, keepdims=True)
         local.append((rows[:, None, :3] + rows[:, None, 3:] * u).reshape(-1, 3))
@@ -187,10 +187,11 @@ def _sphere_surface_points(checker: CollisionChecker, rng: np.random.Generator) 
 def _world_points(checker: CollisionChecker, local: list, q: np.ndarray) -> list[np.ndarray]:
     """The points of :func:`_sphere_surface_points` in the world frame at ``q``."""
     T = np.empty((len(q), 4, 4))
-    kernels.joint_poses(q, checker._j_parent, checker._j_place, checker._j_axis, checker._j_kind, T)
+    kernels.joint_poses(q, *checker.robot.kernel_arrays, T)
+    model, _ = checker.world.kernel_models()
     return [
         pts if j < 0 else pts @ T[j, :3, :3].T + T[j, :3, 3]
-        for j, pts in zip(checker._b_joint, local, strict=True)
+        for j, pts in zip(model.b_joint, local, strict=True)
     ]
 
 
@@ -206,15 +207,22 @@ def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene
     def world(q: np.ndarray) -> list[np.ndarray]:
         return _world_points(checker, local, q)
 
-    rates = np.zeros(len(checker._p_a))
+    rates = np.zeros(checker.world.n_pairs)
     for _ in range(25):
         q0 = panda.sample_q(rng)
         q1 = np.clip(q0 + rng.normal(0.0, 0.6, panda.nq), panda.lower, panda.upper)
-        kernels.pair_travel(q0, q1, checker._levers, checker._F, checker._I, rates)
+        kernels.pair_travel(
+            q0,
+            q1,
+            checker.world.levers,
+            checker.world.filter_floats,
+            checker.world.filter_ints,
+            rates,
+        )
         t1, t2 = np.sort(rng.random(2))
         P1, P2 = world(q0 + t1 * (q1 - q0)), world(q0 + t2 * (q1 - q0))
         for p, (a, b, kind) in enumerate(
-            zip(checker._p_a, checker._p_b, checker._p_kind, strict=True)
+            zip(checker.world.pair_a, checker.world.pair_b, checker.world.pair_kind, strict=True)
         ):
             if kind == 0:  # a world obstacle: the body's points move at most the bound
                 change = np.linalg.norm(P2[a] - P1[a], axis=1).max()
@@ -316,33 +324,49 @@ def test_body_speed_bounds_hold_along_motions(panda: RobotModel, clutter: Scene)
     bodies (else it would not be worth computing)."""
     checker = CollisionChecker(panda, clutter)
     rng = np.random.default_rng(5)
-    n_bodies = len(checker._b_joint)
+    n_bodies = checker.world.n_bodies
+    b_joint = np.array(checker.world.body_joint) - 1
     local = _sphere_surface_points(checker, rng)
 
     def world(q: np.ndarray) -> list[np.ndarray]:
         return _world_points(checker, local, q)
 
     bounds = np.zeros((n_bodies, 2))
-    travel = np.zeros(len(checker._p_a))
+    travel = np.zeros(checker.world.n_pairs)
     tighter = checked = 0
     for _ in range(25):
         q0 = panda.sample_q(rng)
         q1 = np.clip(q0 + rng.normal(0.0, 0.6, panda.nq), panda.lower, panda.upper)
         t = rng.random()
-        kernels.body_speed_bounds(q0, q1, t, checker._levers, checker._F, checker._I, bounds)
-        kernels.pair_travel(q0, q1, checker._levers, checker._F, checker._I, travel)
+        kernels.body_speed_bounds(
+            q0,
+            q1,
+            t,
+            checker.world.levers,
+            checker.world.filter_floats,
+            checker.world.filter_ints,
+            bounds,
+        )
+        kernels.pair_travel(
+            q0,
+            q1,
+            checker.world.levers,
+            checker.world.filter_floats,
+            checker.world.filter_ints,
+            travel,
+        )
         here = world(q0 + t * (q1 - q0))
         for s in np.linspace(-t, 1.0 - t, 21):
             there = world(q0 + (t + s) * (q1 - q0))
             for b in range(n_bodies):
-                if checker._b_joint[b] < 0:
+                if b_joint[b] < 0:
                     continue
                 V, C = bounds[b]
                 moved = np.linalg.norm(there[b] - here[b], axis=1).max()
                 assert moved <= abs(s) * V + 0.5 * s * s * C + 1e-9, (b, s)
         for b in range(n_bodies):
-            against_world = (checker._p_a == b) & (checker._p_kind == 0)
-            if checker._b_joint[b] >= 0 and against_world.any():
+            against_world = (checker.world.pair_a == b) & (checker.world.pair_kind == 0)
+            if b_joint[b] >= 0 and against_world.any():
                 checked += 1
                 tighter += bounds[b, 0] < travel[against_world][0]
     assert tighter > checked / 2

@@ -1,10 +1,10 @@
-"""The packed edge graphs of the compiled GJK's polytopes (tamp.core.collision._pack_exact)."""
+"""The packed edge graphs of the compiled GJK's polytopes (collision.geometry.pack_exact_shapes)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from tamp.core import collision
+from tamp.core.collision import geometry
 from tamp.core.robot_model import load_robot
 
 
@@ -27,7 +27,7 @@ def test_the_packed_edge_graphs_are_those_of_the_hulls_in_edge_order():
     the compiled GJK walks the same neighbours in the same order."""
     robot = load_robot("panda")
     shapes = [
-        collision._exact_of_geometry(g, g.placement.homogeneous)
+        geometry.exact_of_geometry(g, g.placement.homogeneous)
         for g in robot.collision_model.geometryObjects
     ]
     captured = {}
@@ -36,12 +36,12 @@ def test_the_packed_edge_graphs_are_those_of_the_hulls_in_edge_order():
         captured.update(arrays)
         return real(arrays)
 
-    real = collision.kernels.pack_exact
-    collision.kernels.pack_exact = capture
+    real = geometry.kernels.pack_exact
+    geometry.kernels.pack_exact = capture
     try:
-        collision._pack_exact(shapes, [], True)
+        geometry.pack_exact_shapes(shapes, [], True)
     finally:
-        collision.kernels.pack_exact = real
+        geometry.kernels.pack_exact = real
     start, adj = _reference_csr(shapes)
 
     assert len(adj) > 1000  # the hulls have edges to walk

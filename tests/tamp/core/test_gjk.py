@@ -9,7 +9,7 @@ import coal
 import numpy as np
 import pytest
 
-from tamp.core.collision import _hull
+from tamp.core.collision.geometry import mesh_hull
 from tamp.core.gjk_kernels import BOX, CYLINDER, POLYTOPE, gjk_lower_bound
 from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.transforms import rotation_from_quat_wxyz
@@ -29,7 +29,7 @@ def hulls() -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     robot: RobotModel = load_robot("panda")
     out = []
     for g in robot.collision_model.geometryObjects:
-        vertices, edges = _hull(g.meshPath, tuple(np.asarray(g.meshScale)))
+        vertices, edges = mesh_hull(g.meshPath, tuple(np.asarray(g.meshScale)))
         out.append((vertices, *_csr(vertices, edges)))
     return out
 

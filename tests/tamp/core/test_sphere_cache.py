@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tamp.core import collision
+from tamp.core.collision import geometry
 from tamp.core.robot_model import RobotModel
 from tamp.core.sphere_model import load_sphere_models, sphere_cache_path
 
@@ -36,7 +36,7 @@ def _assert_equal_models(expected, actual) -> None:
 @pytest.fixture(scope="module")
 def fresh(panda: RobotModel):
     """The Panda's sphere models computed without any cache."""
-    return collision._build_robot_spheres(collision._robot_sphere_inputs(panda))
+    return geometry.build_robot_spheres(geometry.robot_sphere_inputs(panda))
 
 
 def test_a_second_build_reads_the_cache(
@@ -44,15 +44,15 @@ def test_a_second_build_reads_the_cache(
 ) -> None:
     """The first build writes one file; the second reads it (building is made to fail) and
     gives arrays equal to a fresh computation."""
-    first = collision._load_or_build_robot_spheres(panda, tmp_path)
+    first = geometry.load_or_build_robot_spheres(panda, tmp_path)
     files = list(tmp_path.glob("*.npz"))
 
     # (the key's code sources are read once per process, so the patch does not change it)
     def no_build(inputs):
         raise AssertionError("built again instead of read from the cache")
 
-    monkeypatch.setattr(collision, "_build_robot_spheres", no_build)
-    second = collision._load_or_build_robot_spheres(panda, tmp_path)
+    monkeypatch.setattr(geometry, "build_robot_spheres", no_build)
+    second = geometry.load_or_build_robot_spheres(panda, tmp_path)
 
     assert 1 == len(files)
     assert [] == list(tmp_path.glob("*.tmp"))
@@ -65,7 +65,7 @@ def test_a_damaged_cache_file_is_rebuilt(
     panda: RobotModel, fresh, tmp_path: Path, caplog: pytest.LogCaptureFixture, damage: str
 ) -> None:
     """A cache file that does not load is rebuilt (with a debug message) and written again."""
-    collision._load_or_build_robot_spheres(panda, tmp_path)
+    geometry.load_or_build_robot_spheres(panda, tmp_path)
     (file,) = tmp_path.glob("*.npz")
     data = file.read_bytes()
     file.write_bytes(
@@ -73,19 +73,17 @@ def test_a_damaged_cache_file_is_rebuilt(
     )
 
     with caplog.at_level(logging.DEBUG, logger="tamp.core.collision"):
-        rebuilt = collision._load_or_build_robot_spheres(panda, tmp_path)
+        rebuilt = geometry.load_or_build_robot_spheres(panda, tmp_path)
 
     _assert_equal_models(fresh, rebuilt)
     assert "rebuilding" in caplog.text
-    key = collision._sphere_cache_key(
-        collision._robot_sphere_inputs(panda), collision._sphere_sources()
-    )
+    key = geometry.sphere_cache_key(geometry.robot_sphere_inputs(panda), geometry.sphere_sources())
     _assert_equal_models(fresh, load_sphere_models(file, key=key))
 
 
 def test_a_file_under_another_key_is_not_used(panda: RobotModel, fresh, tmp_path: Path) -> None:
     """A file whose stored key is not the one asked for is refused on reading."""
-    collision._load_or_build_robot_spheres(panda, tmp_path)
+    geometry.load_or_build_robot_spheres(panda, tmp_path)
     (file,) = tmp_path.glob("*.npz")
 
     with pytest.raises(ValueError, match="key"):
@@ -101,7 +99,7 @@ def test_an_unwritable_cache_folder_falls_back_to_computing(
     blocker.write_text("a file, not a folder")
 
     with caplog.at_level(logging.DEBUG, logger="tamp.core.collision"):
-        spheres = collision._load_or_build_robot_spheres(panda, blocker / "spheres")
+        spheres = geometry.load_or_build_robot_spheres(panda, blocker / "spheres")
 
     _assert_equal_models(fresh, spheres)
     assert "not written" in caplog.text
@@ -110,20 +108,20 @@ def test_an_unwritable_cache_folder_falls_back_to_computing(
 def test_the_key_follows_the_inputs_and_the_code(panda: RobotModel) -> None:
     """The key is the same for the same inputs and code, and changes with a mesh's vertices,
     a primitive's size and the source of the code."""
-    inputs = collision._robot_sphere_inputs(panda)
-    sources = collision._sphere_sources()
+    inputs = geometry.robot_sphere_inputs(panda)
+    sources = geometry.sphere_sources()
     scaled = [(kind, *args) for kind, *args in inputs]
     scaled[3] = ("points", inputs[3][1] * 1.001)
 
-    key = collision._sphere_cache_key(inputs, sources)
+    key = geometry.sphere_cache_key(inputs, sources)
 
-    assert key == collision._sphere_cache_key(collision._robot_sphere_inputs(panda), sources)
-    assert key != collision._sphere_cache_key(scaled, sources)
-    assert key != collision._sphere_cache_key(inputs, sources + " ")
-    assert collision._sphere_cache_key([("box", (0.1, 0.2, 0.3))], sources) != (
-        collision._sphere_cache_key([("box", (0.1, 0.2, 0.31))], sources)
+    assert key == geometry.sphere_cache_key(geometry.robot_sphere_inputs(panda), sources)
+    assert key != geometry.sphere_cache_key(scaled, sources)
+    assert key != geometry.sphere_cache_key(inputs, sources + " ")
+    assert geometry.sphere_cache_key([("box", (0.1, 0.2, 0.3))], sources) != (
+        geometry.sphere_cache_key([("box", (0.1, 0.2, 0.31))], sources)
     )
-    assert "def _build_robot_spheres" in sources
+    assert "def build_robot_spheres" in sources
     assert "def sphere_model_of_points" in sources
 
 

@@ -34,34 +34,24 @@ Checkers are cached per collision signature of the scene: use :func:`checker_for
 
 from __future__ import annotations
 
-import functools
-import hashlib
 import logging
 import math
 import operator
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from tamp.core import collision_kernels as kernels
-from tamp.core import gjk_kernels as gjk
+from tamp.core.collision import kernels
+from tamp.core.collision.world import CollisionWorld, compile_world
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene
-from tamp.core.shapes import Box, Cylinder, Mesh, Shape, Sphere, load_mesh_vertices, to_coal
-from tamp.core.sphere_model import (
-    SphereSet,
-    SphereTree,
-    load_sphere_models,
-    save_sphere_models,
-    sphere_cache_path,
-    sphere_model_of_points,
-)
 from tamp.errors import InputError
 
 __all__ = [
+    "DEFAULT_RESOLUTION",
     "LIMIT_TOLERANCE",
     "CollisionChecker",
     "CollisionStats",
@@ -129,332 +119,49 @@ class CollisionStats:
     extra: dict[str, int] = field(default_factory=dict)
 
 
-def _cylinder_points(radius: float, length: float, *, outer: bool, sides: int = 16) -> np.ndarray:
-    """Vertices of a prism that contains (outer) or is contained in (inner) the cylinder."""
-    r = radius / math.cos(math.pi / sides) if outer else radius
-    angles = np.arange(sides) * (2 * math.pi / sides)
-    ring = np.stack([r * np.cos(angles), r * np.sin(angles)], axis=1)
-    h = length / 2.0
-    return np.concatenate(
-        [np.column_stack([ring, np.full(sides, -h)]), np.column_stack([ring, np.full(sides, h)])]
-    )
+class _MotionScratch(NamedTuple):
+    """What :func:`~tamp.core.collision.kernels.motion_begin` writes, kept across motions."""
+
+    found: np.ndarray  # grid states proven
+    queue: np.ndarray  # bisection queue
+    ivals: np.ndarray  # proven stretches [t0, t1]
+    ctrl: np.ndarray  # control (CTRL_SIZE)
+    tcur: np.ndarray  # ordered walk: next state, last free state
+    undecided: np.ndarray  # (P,) the pairs left to coal
+    out: np.ndarray  # (1,) the fraction the other pairs allow
+    rates: np.ndarray  # (P,) per-pair travel bounds (m)
 
 
-@functools.lru_cache(maxsize=512)
-def _shape_spheres(shape: Shape) -> tuple[SphereTree, SphereSet]:
-    """Outer sphere tree and inner spheres of a primitive or mesh, in the shape's frame."""
-    if isinstance(shape, Sphere):
-        one = SphereSet(np.zeros((1, 3)), np.array([shape.radius]))
-        return SphereTree(one, (one,)), one
-    if isinstance(shape, Box):
-        h = np.asarray(shape.size) / 2.0
-        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
-        return sphere_model_of_points(corners)
-    if isinstance(shape, Cylinder):
-        # a prism around the cylinder for the outer spheres, one inside it for the inner ones
-        tree, _ = sphere_model_of_points(_cylinder_points(shape.radius, shape.length, outer=True))
-        _, inner = sphere_model_of_points(_cylinder_points(shape.radius, shape.length, outer=False))
-        return tree, inner
-    vertices = load_mesh_vertices(shape.path) * np.asarray(shape.scale)
-    return sphere_model_of_points(vertices)
-
-
-@functools.lru_cache(maxsize=512)
-def _mesh_planes(path: str, scale: tuple[float, float, float]) -> np.ndarray:
-    from scipy.spatial import ConvexHull
-
-    vertices = load_mesh_vertices(path) * np.asarray(scale)
-    return np.ascontiguousarray(ConvexHull(vertices).equations, dtype=float)
-
-
-#: One robot collision geometry as the sphere models see it: ("box", size), ("sphere", radius),
-#: ("capsule", radius, length), ("cylinder", radius, length) or ("points", vertices (N, 3)).
-_GeometryInput = tuple
-
-
-def _robot_sphere_inputs(robot: RobotModel) -> list[_GeometryInput]:
-    """What the sphere models of ``robot``'s collision geometries are built from, in order:
-    primitives' kinds and sizes (m) and meshes' scaled vertices (the mesh files are already
-    loaded with the robot). Raises InputError for a geometry the checker does not support."""
+def _coal_scratch(model: Any, geometry_model: Any, padding: float) -> tuple[Any, Any]:
+    """Pinocchio's ``GeometryData`` of ``geometry_model`` with coal's requests set for exact
+    answers (the cached GJK guess off, a tolerance of 1e-8, the security margin ``padding``
+    (m)), and the broadphase manager (a dynamic AABB tree) of the reference check."""
     import coal
+    import pinocchio as pin
 
-    inputs: list[_GeometryInput] = []
-    for g in robot.collision_model.geometryObjects:
-        shape = g.geometry
-        if isinstance(shape, coal.Box):
-            inputs.append(("box", tuple(float(v) for v in 2.0 * np.asarray(shape.halfSide))))
-        elif isinstance(shape, coal.Sphere):
-            inputs.append(("sphere", float(shape.radius)))
-        elif isinstance(shape, coal.Capsule):
-            inputs.append(("capsule", float(shape.radius), 2.0 * float(shape.halfLength)))
-        elif isinstance(shape, coal.Cylinder):
-            inputs.append(("cylinder", float(shape.radius), 2.0 * float(shape.halfLength)))
-        elif g.meshPath:
-            vertices = load_mesh_vertices(g.meshPath) * np.asarray(g.meshScale)
-            inputs.append(("points", np.ascontiguousarray(vertices, dtype=float)))
-        else:
-            raise InputError(
-                f"robot {robot.name!r}: collision geometry {g.name!r} is a "
-                f"{type(shape).__name__}, which the checker does not support; use a mesh, box, "
-                "cylinder, sphere or capsule"
-            )
-    return inputs
-
-
-def _build_robot_spheres(
-    inputs: list[_GeometryInput],
-) -> tuple[tuple[SphereTree, SphereSet], ...]:
-    """Outer sphere trees and inner spheres of each of ``inputs`` (see
-    :func:`_robot_sphere_inputs`), each in the geometry's own frame."""
-    spheres = []
-    for kind, *args in inputs:
-        if kind == "box":
-            spheres.append(_shape_spheres(Box(args[0])))
-        elif kind == "sphere":
-            spheres.append(_shape_spheres(Sphere(args[0])))
-        elif kind == "capsule":
-            # covered by the cylinder around it; its inner spheres from the cylinder inside it
-            r, h = args
-            tree, _ = _shape_spheres(Cylinder(r, h + 2.0 * r))
-            _, inner = _shape_spheres(Cylinder(r, h))
-            spheres.append((tree, inner))
-        elif kind == "cylinder":
-            spheres.append(_shape_spheres(Cylinder(*args)))
-        else:
-            spheres.append(sphere_model_of_points(args[0]))
-    return tuple(spheres)
-
-
-@functools.cache
-def _sphere_sources() -> str:
-    """The code the robot's sphere models come from: :mod:`tamp.core.sphere_model`, the
-    functions here that call it, and the numpy and scipy (qhull) versions; read once per
-    process."""
-    import inspect
-
-    import scipy
-
-    from tamp.core import sphere_model
-
-    parts = [Path(sphere_model.__file__).read_text(encoding="utf-8")]
-    for function in (_build_robot_spheres, _shape_spheres, _cylinder_points):
-        parts.append(inspect.getsource(function))
-    parts.append(f"numpy {np.__version__} scipy {scipy.__version__}")
-    return "\n".join(parts)
-
-
-def _sphere_cache_key(inputs: list[_GeometryInput], sources: str) -> str:
-    """SHA-256 (hex) of everything the sphere models depend on: the geometry ``inputs``
-    (kinds, sizes and the meshes' vertices as loaded and scaled, as exact float bytes: they
-    change with a mesh file's contents, its scale or the loader) and the ``sources`` of the
-    code that builds them."""
-    h = hashlib.sha256(sources.encode())
-    for kind, *args in inputs:
-        h.update(f"|{kind}".encode())
-        for arg in args:
-            a = np.ascontiguousarray(arg, dtype=float)
-            h.update(str(a.shape).encode())
-            h.update(a.tobytes())
-    return h.hexdigest()
-
-
-def _load_or_build_robot_spheres(
-    robot: RobotModel, folder: Path | None = None
-) -> tuple[tuple[SphereTree, SphereSet], ...]:
-    """:func:`_build_robot_spheres` of ``robot``, read from ``folder`` (by default
-    :func:`~tamp.core.sphere_model.sphere_cache_path`) when built before from the same inputs
-    by the same code, else built and stored there. A cache that cannot be read or written
-    (damaged, a read-only folder) is rebuilt or skipped with a debug message, never an error:
-    building takes about 3 s for the Panda, reading a few milliseconds."""
-    inputs = _robot_sphere_inputs(robot)
-    key = _sphere_cache_key(inputs, _sphere_sources())
-    file = (folder if folder is not None else sphere_cache_path()) / f"{key[:32]}.npz"
-    try:
-        return load_sphere_models(file, key=key)
-    except FileNotFoundError:
-        pass
-    except (OSError, ValueError) as error:
-        log.debug("sphere cache %s not used, rebuilding: %s", file, error)
-    spheres = _build_robot_spheres(inputs)
-    try:
-        save_sphere_models(file, spheres, key=key)
-    except OSError as error:  # (a read-only folder, a full disk): the models are still good
-        log.debug("sphere cache %s not written: %s", file, error)
-    return spheres
-
-
-@functools.lru_cache(maxsize=16)
-def _robot_spheres(robot: RobotModel) -> tuple[tuple[SphereTree, SphereSet], ...]:
-    """Outer sphere trees and inner spheres of every collision geometry of ``robot``, each in
-    the geometry's own frame; kept on disk across processes (see
-    :func:`_load_or_build_robot_spheres`)."""
-    return _load_or_build_robot_spheres(robot)
-
-
-@dataclass(frozen=True)
-class _ExactShape:
-    """A body's or obstacle's exact convex shape for the compiled GJK: kind (polytope,
-    cylinder, box), polytope vertices, its pose (in the joint frame, or the world), parameters
-    (rounding or cylinder radius, cylinder half length, box half extents)."""
-
-    kind: int
-    vertices: np.ndarray
-    pose: np.ndarray
-    radius: float = 0.0
-    half: float = 0.0
-    half3: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
-
-
-@functools.lru_cache(maxsize=512)
-def _hull(path: str, scale: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Hull vertices (V, 3) of a mesh and its edges (E, 2), by qhull."""
-    from scipy.spatial import ConvexHull
-
-    vertices = load_mesh_vertices(path) * np.asarray(scale)
-    hull = ConvexHull(vertices)
-    index = {int(v): k for k, v in enumerate(hull.vertices)}
-    edges = set()
-    for tri in hull.simplices:
-        for i, j in ((tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])):
-            a, b = index[int(i)], index[int(j)]
-            edges.add((min(a, b), max(a, b)))
-    return (
-        np.ascontiguousarray(vertices[hull.vertices]),
-        np.array(sorted(edges), dtype=np.int64).reshape(-1, 2),
-    )
-
-
-def _exact_of_shape(shape: Shape, X: np.ndarray) -> _ExactShape:
-    if isinstance(shape, Box):
-        return _ExactShape(gjk.BOX, np.zeros((0, 3)), X, half3=tuple(np.asarray(shape.size) / 2))
-    if isinstance(shape, Cylinder):
-        return _ExactShape(gjk.CYLINDER, np.zeros((0, 3)), X, shape.radius, shape.length / 2)
-    if isinstance(shape, Sphere):
-        return _ExactShape(gjk.POLYTOPE, np.zeros((1, 3)), X, shape.radius)
-    vertices, edges = _hull(shape.path, shape.scale)
-    return _ExactShape(gjk.POLYTOPE, vertices, X, edges=edges)
-
-
-def _exact_of_geometry(geometry, X_JG: np.ndarray) -> _ExactShape:
-    """The exact shape of a robot collision geometry (coal primitive or convexified mesh)."""
-    import coal
-
-    shape = geometry.geometry
-    if isinstance(shape, coal.Box):
-        return _ExactShape(gjk.BOX, np.zeros((0, 3)), X_JG, half3=tuple(shape.halfSide))
-    if isinstance(shape, coal.Sphere):
-        return _ExactShape(gjk.POLYTOPE, np.zeros((1, 3)), X_JG, float(shape.radius))
-    if isinstance(shape, coal.Capsule):
-        h = float(shape.halfLength)
-        ends = np.array([[0.0, 0.0, -h], [0.0, 0.0, h]])
-        return _ExactShape(gjk.POLYTOPE, ends, X_JG, float(shape.radius))
-    if isinstance(shape, coal.Cylinder):
-        return _ExactShape(
-            gjk.CYLINDER, np.zeros((0, 3)), X_JG, float(shape.radius), float(shape.halfLength)
-        )
-    vertices, edges = _hull(geometry.meshPath, tuple(np.asarray(geometry.meshScale)))
-    return _ExactShape(gjk.POLYTOPE, vertices, X_JG, edges=edges)
-
-
-def _pack_exact(
-    bodies: list[_ExactShape], obstacles: list[_ExactShape], enabled: bool
-) -> tuple[np.ndarray, np.ndarray]:
-    def block(shapes: list[_ExactShape]) -> dict:
-        offsets = [0]
-        for shape in shapes:
-            offsets.append(offsets[-1] + len(shape.vertices))
-        vertices = (
-            np.concatenate([shape.vertices for shape in shapes]) if shapes else np.zeros((0, 3))
-        )
-        poses = np.array(
-            [
-                np.concatenate([shape.pose[:3, :3].reshape(-1), shape.pose[:3, 3]])
-                for shape in shapes
-            ]
-        ).reshape(-1, 12)
-        params = np.array([[shape.radius, shape.half, *shape.half3] for shape in shapes]).reshape(
-            -1, 5
-        )
-        kinds = np.array([shape.kind for shape in shapes], dtype=np.int64)
-        # the polytopes' edge graphs, as CSR over the concatenated vertices: each vertex's
-        # neighbours in the order of the edges (a stable sort of both directions of every edge,
-        # interleaved, by their first vertex; in numpy, as a Python loop over the Panda's hull
-        # edges this took 15 of a checker build's 23 ms)
-        ends = [
-            shape.edges.reshape(-1, 2) + first
-            for shape, first in zip(shapes, offsets, strict=False)
-        ]
-        edges = np.concatenate(ends).astype(np.int64) if ends else np.zeros((0, 2), np.int64)
-        src = edges.reshape(-1)  # i0, j0, i1, j1, ...
-        dst = edges[:, ::-1].reshape(-1)  # j0, i0, j1, i1, ...
-        order = np.argsort(src, kind="stable")
-        adj = np.ascontiguousarray(dst[order], dtype=np.int64)
-        counts = np.bincount(src, minlength=offsets[-1])[: offsets[-1]]
-        adj_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        return {
-            "kind": kinds,
-            "vert": offsets,
-            "verts": vertices,
-            "pose": poses,
-            "param": params,
-            "adj_start": adj_start,
-            "adj": adj,
-        }
-
-    b, o = block(bodies), block(obstacles)
-    floats, ints = kernels.pack_exact(
-        {
-            "b_gkind": b["kind"],
-            "b_gvert": b["vert"],
-            "gverts": b["verts"],
-            "b_gpose": b["pose"],
-            "b_gparam": b["param"],
-            "o_gkind": o["kind"],
-            "o_gvert": o["vert"],
-            "overts": o["verts"],
-            "o_gpose": o["pose"],
-            "o_gparam": o["param"],
-            "gadj_start": b["adj_start"],
-            "gadj": b["adj"],
-            "oadj_start": o["adj_start"],
-            "oadj": o["adj"],
-        }
-    )
-    floats[0] = 1.0 if enabled else 0.0
-    return floats, ints
-
-
-def _rows(spheres: SphereSet, X: np.ndarray) -> np.ndarray:
-    """(N, 4) rows (x, y, z, r) of ``spheres`` moved by pose ``X``."""
-    if len(spheres) == 0:
-        return np.zeros((0, 4))
-    centres = spheres.centres @ X[:3, :3].T + X[:3, 3]
-    return np.column_stack([centres, spheres.radii])
-
-
-@dataclass(frozen=True)
-class _BodySpheres:
-    """A body's spheres in its joint's frame: coarse rows, fine rows per coarse row, inner."""
-
-    coarse: np.ndarray
-    fine: tuple[np.ndarray, ...]
-    inner: np.ndarray
-
-
-def _body_spheres(tree: SphereTree, inner: SphereSet, X_JB: np.ndarray) -> _BodySpheres:
-    return _BodySpheres(
-        _rows(tree.coarse, X_JB), tuple(_rows(f, X_JB) for f in tree.fine), _rows(inner, X_JB)
-    )
+    data = pin.GeometryData(geometry_model)
+    for request in data.collisionRequests:
+        request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+        request.gjk_tolerance = 1e-8
+        request.security_margin = padding
+        request.enable_contact = False
+    broadphase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, geometry_model, data)
+    for request in data.distanceRequests:
+        request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+        request.gjk_tolerance = 1e-8
+        request.enable_signed_distance = True
+    return data, broadphase
 
 
 class CollisionChecker:
     """Exact collision checking of ``robot`` in ``scene``; see the module docstring.
 
     ``padding`` (m) inflates the robot and what it carries (0 by default).
-    ``use_filter=False`` turns the sphere filter off (every check then goes to coal). A checker
-    is not thread-safe; make one per
-    thread with ``checker_for(..., private=True)``.
+    ``use_filter=False`` turns the sphere filter off (every check then goes to coal).
+    ``use_gjk=False`` leaves the compiled GJK out (states the spheres cannot decide go to coal).
+    The compiled geometry is :attr:`world` (:func:`~tamp.core.collision.compile_world`); a
+    checker adds coal's scratch, its settings and its counters. A checker is not thread-safe;
+    make one per thread with ``checker_for(..., private=True)``.
     """
 
     def __init__(
@@ -466,14 +173,23 @@ class CollisionChecker:
         use_filter: bool = True,
         continuous: bool = False,
         use_gjk: bool = True,
+        world: CollisionWorld | None = None,
     ) -> None:
-        import coal
         import pinocchio as pin
 
         if isinstance(padding, bool) or not isinstance(padding, int | float | np.number):
             raise InputError(f"collision padding must be a number of metres, got {padding!r}")
         if not math.isfinite(padding) or padding < 0:
             raise InputError(f"collision padding must be >= 0 m, got {padding!r}")
+        scene = scene if scene is not None else Scene()
+        if world is None:
+            world = compile_world(robot, scene, use_gjk=use_gjk)
+        elif world.robot is not robot or world.scene.collision_signature() != (
+            scene.collision_signature()
+        ):
+            raise InputError("collision checker: the world given was compiled for another scene")
+        #: The robot and scene compiled for the kernels (shared, read-only).
+        self.world = world
         #: Motion checks prove the whole motion free, continuously (True), or every state of a
         #: grid at most ``resolution`` of robot motion apart (False, the default: several times
         #: faster near obstacles; :func:`tamp.motion.planning.plan` certifies the paths it
@@ -484,247 +200,29 @@ class CollisionChecker:
         #: touch (held objects and fingers, an object on its support while placing).
         self.contact_tolerance = 1e-3
         self.robot = robot
-        self.scene = scene if scene is not None else Scene()
+        self.scene = scene
         self.padding = float(padding)
         self.use_filter = use_filter
         self.stats = CollisionStats()
         self._pin = pin
-        model = robot.model
-        self._model = model
-        self._data = model.createData()
-
-        for name in self.scene.names:
-            if name in robot.link_names:
-                raise InputError(f"scene object {name!r} has the name of a robot link")
-        for a in self.scene.attached.values():
-            robot.check_link(a.link, where=f"attached object {a.name!r}")
-            for link in a.touch_links:
-                robot.check_link(link, where=f"attached object {a.name!r} touch_links")
-
-        # ---------------------------------------------------------------- geometry model
-        gm = pin.GeometryModel()
-        body_names: list[str] = []
-        body_joint: list[int] = []  # pinocchio joint index
-        body_spheres: list[_BodySpheres] = []  # in each body's joint frame
-        body_exact: list[_ExactShape] = []  # for the compiled GJK
-        robot_spheres = _robot_spheres(robot)
-        for k, g in enumerate(robot.collision_model.geometryObjects):
-            gm.addGeometryObject(g.copy() if hasattr(g, "copy") else g)
-            body_names.append(robot.geometry_links[k])
-            body_joint.append(int(g.parentJoint))
-            X_JG = g.placement.homogeneous
-            tree, inner = robot_spheres[k]
-            body_spheres.append(_body_spheres(tree, inner, X_JG))
-            body_exact.append(_exact_of_geometry(g, X_JG))
-        n_robot = len(body_names)
-        self._attached_links: dict[str, str] = {}
-        for a in self.scene.attached.values():
-            frame_id = robot.frame_id(a.link)
-            frame = model.frames[frame_id]
-            X_JO = frame.placement.homogeneous @ a.X_LO
-            geometry = to_coal(a.shape)
-            obj = pin.GeometryObject(
-                a.name,
-                int(frame.parentJoint),
-                frame_id,
-                pin.SE3(X_JO[:3, :3], X_JO[:3, 3]),
-                geometry,
-            )
-            gm.addGeometryObject(obj)
-            body_names.append(a.name)
-            body_joint.append(int(frame.parentJoint))
-            tree, inner = _shape_spheres(a.shape)
-            body_spheres.append(_body_spheres(tree, inner, X_JO))
-            body_exact.append(_exact_of_shape(a.shape, X_JO))
-            self._attached_links[a.name] = a.link
-        n_bodies = len(body_names)
-        obstacle_names: list[str] = []
-        for o in self.scene.objects.values():
-            X = o.X_WO
-            gm.addGeometryObject(
-                pin.GeometryObject(o.name, 0, 0, pin.SE3(X[:3, :3], X[:3, 3]), to_coal(o.shape))
-            )
-            obstacle_names.append(o.name)
-        self._names = body_names + obstacle_names
-
-        # ---------------------------------------------------------------- pairs
-        disabled = robot.disabled_pairs
-        pair_a: list[int] = []
-        pair_b: list[int] = []
-        pair_kind: list[int] = []
-        for i in range(n_bodies):
-            for k in range(i + 1, n_bodies):
-                if body_joint[i] == body_joint[k]:
-                    continue  # rigidly joined: they cannot move relative to each other
-                a_name, b_name = body_names[i], body_names[k]
-                if i < n_robot and k < n_robot and frozenset((a_name, b_name)) in disabled:
-                    continue
-                if k >= n_robot:
-                    attached = self.scene.attached[b_name]
-                    if i < n_robot and a_name in attached.touch_links:
-                        continue
-                if self.scene.is_allowed(a_name, b_name):
-                    continue
-                pair_a.append(i)
-                pair_b.append(k)
-                pair_kind.append(1)
-        for i in range(n_bodies):
-            for o, o_name in enumerate(obstacle_names):
-                if self.scene.is_allowed(body_names[i], o_name):
-                    continue
-                pair_a.append(i)
-                pair_b.append(o)
-                pair_kind.append(0)
-        for a, b, kind in zip(pair_a, pair_b, pair_kind, strict=True):
-            gm.addCollisionPair(pin.CollisionPair(a, b if kind == 1 else n_bodies + b))
-        self._pair_names = [
-            (body_names[a], body_names[b] if kind == 1 else obstacle_names[b])
-            for a, b, kind in zip(pair_a, pair_b, pair_kind, strict=True)
-        ]
-        self.geometry_model = gm
-        self.geometry_data = pin.GeometryData(gm)
-        for request in self.geometry_data.collisionRequests:
-            request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
-            request.gjk_tolerance = 1e-8
-            request.security_margin = self.padding
-            request.enable_contact = False
-        # Pinocchio's broadphase (a dynamic AABB tree) for the reference check.
-        self._broadphase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
-            model, gm, self.geometry_data
+        self._model = robot.model
+        self._data = robot.model.createData()
+        self._pair_names = list(world.pair_names)
+        self.geometry_model = world.geometry_model
+        self.geometry_data, self._broadphase = _coal_scratch(
+            robot.model, world.geometry_model, self.padding
         )
-        for request in self.geometry_data.distanceRequests:
-            request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
-            request.gjk_tolerance = 1e-8
-            request.enable_signed_distance = True
-
-        # ---------------------------------------------------------------- filter arrays
-        self._j_parent, self._j_place, self._j_axis, self._j_kind = robot.kernel_arrays
-        b_joint = np.array([j - 1 for j in body_joint], dtype=np.int64)
-        outer_rows, inner_rows, fine_rows = [], [], []
-        b_outer, b_inner, o_child = [0], [0], [0]
-        b_bound = np.zeros((n_bodies, 4))
-        for b, spheres in enumerate(body_spheres):
-            outer, inner = spheres.coarse, spheres.inner
-            outer_rows.append(outer)
-            inner_rows.append(inner)
-            for fine in spheres.fine:
-                fine_rows.append(fine)
-                o_child.append(o_child[-1] + len(fine))
-            b_outer.append(b_outer[-1] + len(outer))
-            b_inner.append(b_inner[-1] + len(inner))
-            lo = (outer[:, :3] - outer[:, 3:]).min(axis=0)
-            hi = (outer[:, :3] + outer[:, 3:]).max(axis=0)
-            centre = 0.5 * (lo + hi)
-            radius = float((np.linalg.norm(outer[:, :3] - centre, axis=1) + outer[:, 3]).max())
-            b_bound[b] = (*centre, radius)
-        self._b_joint = b_joint
-        self._b_bound = b_bound
-        self._b_outer = np.array(b_outer, dtype=np.int64)
-        self._b_inner = np.array(b_inner, dtype=np.int64)
-        self._outer = np.ascontiguousarray(
-            np.concatenate(outer_rows) if outer_rows else np.zeros((0, 4)), dtype=float
-        )
-        self._fine = np.ascontiguousarray(
-            np.concatenate(fine_rows) if fine_rows else np.zeros((0, 4)), dtype=float
-        )
-        self._o_child = np.array(o_child, dtype=np.int64)
-        self._inner = np.ascontiguousarray(
-            np.concatenate(inner_rows) if inner_rows else np.zeros((0, 4)), dtype=float
-        )
-        n_obs = len(obstacle_names)
-        o_kind = np.zeros(n_obs, dtype=np.int64)
-        o_X_OW = np.zeros((n_obs, 4, 4))
-        o_param = np.zeros((n_obs, 3))
-        o_bound = np.zeros((n_obs, 4))
-        o_planes = [0]
-        planes: list[np.ndarray] = []
-        for o, obj in enumerate(self.scene.objects.values()):
-            shape = obj.shape
-            X = obj.X_WO
-            o_X_OW[o][:3, :3] = X[:3, :3].T
-            o_X_OW[o][:3, 3] = -X[:3, :3].T @ X[:3, 3]
-            o_X_OW[o][3, 3] = 1.0
-            centre_O = np.zeros(3)
-            if isinstance(shape, Box):
-                o_kind[o] = 0
-                o_param[o] = np.asarray(shape.size) / 2.0
-                radius = shape.bounding_radius()
-            elif isinstance(shape, Cylinder):
-                o_kind[o] = 1
-                o_param[o] = (shape.radius, shape.length / 2.0, 0.0)
-                radius = shape.bounding_radius()
-            elif isinstance(shape, Sphere):
-                o_kind[o] = 2
-                o_param[o] = (shape.radius, 0.0, 0.0)
-                radius = shape.radius
-            elif isinstance(shape, Mesh):
-                o_kind[o] = 3
-                vertices = shape.vertices()
-                lo, hi = vertices.min(axis=0), vertices.max(axis=0)
-                centre_O = 0.5 * (lo + hi)
-                radius = float(np.linalg.norm(vertices - centre_O, axis=1).max())
-                planes.append(_mesh_planes(shape.path, shape.scale))
-            else:  # pragma: no cover -- WorldObject validates its shape
-                raise InputError(f"object {obj.name!r}: unsupported shape {shape!r}")
-            o_planes.append(o_planes[-1] + (len(planes[-1]) if o_kind[o] == 3 else 0))
-            o_bound[o] = (*(X[:3, :3] @ centre_O + X[:3, 3]), radius)
-        self._o_kind = o_kind
-        self._o_X_OW = o_X_OW
-        self._o_param = o_param
-        self._o_bound = o_bound
-        self._o_planes = np.array(o_planes, dtype=np.int64)
-        self._planes = np.ascontiguousarray(
-            np.concatenate(planes) if planes else np.zeros((0, 4)), dtype=float
-        )
-        self._p_a = np.array(pair_a, dtype=np.int64)
-        self._p_b = np.array(pair_b, dtype=np.int64)
-        self._p_kind = np.array(pair_kind, dtype=np.int64)
-        obstacle_exact = [_exact_of_shape(o.shape, o.X_WO) for o in self.scene.objects.values()]
-        self._GF, self._GI = _pack_exact(body_exact, obstacle_exact, use_gjk)
-        self._F, self._I = kernels.pack(
-            {
-                "j_parent": self._j_parent,
-                "j_kind": self._j_kind,
-                "b_joint": self._b_joint,
-                "b_outer": self._b_outer,
-                "b_inner": self._b_inner,
-                "o_child": self._o_child,
-                "o_kind": self._o_kind,
-                "o_planes": self._o_planes,
-                "p_a": self._p_a,
-                "p_b": self._p_b,
-                "p_kind": self._p_kind,
-                "j_place": self._j_place,
-                "j_axis": self._j_axis,
-                "b_bound": self._b_bound,
-                "outer": self._outer,
-                "fine": self._fine,
-                "inner": self._inner,
-                "o_X_OW": self._o_X_OW,
-                "o_param": self._o_param,
-                "o_bound": self._o_bound,
-                "planes": self._planes,
-            }
-        )
-        # largest prismatic extension each lever arm assumes (m); motions beyond it widen them
-        self._prismatic = np.flatnonzero(self._j_kind == 1)
-        self._extents = np.zeros(robot.nq)
-        self._extents[self._prismatic] = np.maximum(
-            np.abs(robot.lower[self._prismatic]), np.abs(robot.upper[self._prismatic])
-        )
-        self._body_joint = body_joint
-        self._body_spheres = body_spheres
-        # per joint, the magnitude the lever arms assume (inf for revolute joints)
-        self._extent_limits = np.full(robot.nq, np.inf)
-        self._extent_limits[self._prismatic] = self._extents[self._prismatic] + 1e-12
-        self._levers = self._body_levers(body_joint, body_spheres)
-        self._motion_scratch: tuple | None = None
+        # the kernels' arrays, by the short names the calls below use
+        self._F, self._I = world.filter_floats, world.filter_ints
+        self._GF, self._GI = world.exact_floats, world.exact_ints
+        self._p_kind = world.pair_kind
+        self._motion_scratch: _MotionScratch | None = None
         #: Whether the last motion the fast path called free was proven free continuously, at
         #: every point (always so for a continuous check; for a discrete one when the
         #: clearances of its checked states happen to cover the whole motion).
         self.last_motion_proven = False
         self._one_status = np.zeros(1, dtype=np.int64)
-        self._one_undecided = np.zeros((1, len(self._p_a)), dtype=np.bool_)
+        self._one_undecided = np.zeros((1, world.n_pairs), dtype=np.bool_)
         # The joint limits with the tolerance, as arrays (batches) and lists: one state's test
         # over Python floats takes about 1 us, a third of the same test in numpy ufuncs, on an
         # is_valid of about 11 us.
@@ -744,43 +242,11 @@ class CollisionChecker:
         """Zero the counters in :attr:`stats`."""
         self.stats = CollisionStats()
 
-    def _body_levers(
-        self,
-        body_joint: list[int],
-        body_spheres: list[_BodySpheres],
-        extents: np.ndarray | None = None,
-    ) -> np.ndarray:
-        """(B, nq) lever arms: entry (b, i) bounds how far any point of body b moves per unit of
-        joint i (m/rad; 1 for a prismatic joint; 0 when joint i does not move b). It is the
-        largest distance from joint i's origin to the body, bounded through the chain by the
-        triangle inequality, so it holds in every configuration whose prismatic joints are
-        within ``extents`` (m; by default the larger magnitude of each joint's limits)."""
-        model = self._model
-        parents = [model.parents[j] for j in range(model.njoints)]
-        link_len = [0.0] + [
-            float(np.linalg.norm(model.jointPlacements[j].translation))
-            for j in range(1, model.njoints)
-        ]
-        if extents is None:
-            extents = self._extents
-        extent = [0.0] + [float(extents[j - 1]) for j in range(1, model.njoints)]
-        levers = np.zeros((len(body_joint), self.robot.nq))
-        for b, joint in enumerate(body_joint):
-            rows = np.concatenate([body_spheres[b].coarse, *body_spheres[b].fine])
-            chain = float((np.linalg.norm(rows[:, :3], axis=1) + rows[:, 3]).max())
-            j = joint  # walk from the body's joint to the root, accumulating the chain length
-            while j > 0:
-                levers[b, j - 1] = 1.0 if self._j_kind[j - 1] == 1 else chain
-                chain += link_len[j] + extent[j]
-                j = parents[j]
-        levers.setflags(write=False)
-        return levers
-
     def body_travel(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
         """(B,) upper bounds (m) on how far any point of each body moves along the straight
         joint-space motion from ``q0`` to ``q1``."""
         q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
-        return self._levers_for(q0, q1) @ np.abs(q1 - q0)
+        return self.world.levers_for(q0, q1) @ np.abs(q1 - q0)
 
     def max_displacement(self, q0: np.ndarray, q1: np.ndarray) -> float:
         """Upper bound (m) on how far any point of the robot or what it carries moves along the
@@ -795,7 +261,7 @@ class CollisionChecker:
     ) -> tuple[np.ndarray, np.ndarray, int]:
         n = len(Q)
         status = np.zeros(n, dtype=np.int64)
-        undecided = np.zeros((n, len(self._p_a)), dtype=np.bool_)
+        undecided = np.zeros((n, self.world.n_pairs), dtype=np.bool_)
         count = kernels.classify_batch(
             Q, self._F, self._I, self._GF, self._GI, self.padding, stop_at_collision, status,
             undecided,
@@ -996,7 +462,8 @@ class CollisionChecker:
         collision counts as colliding.
         """
         continuous = self.continuous if continuous is None else bool(continuous)
-        levers, extents = self._levers, self._extent_limits
+        world = self.world
+        levers, extents = world.levers, world.extent_limits
         margin = self.motion_margin(continuous)
         scratch = self._motion_scratch
         if scratch is None:
@@ -1007,11 +474,11 @@ class CollisionChecker:
                 q0, q1, levers, resolution, ordered, self._F, self._I, self._GF, self._GI, margin,
                 found, queue, ivals, ctrl, tcur, undecided, out, rates, continuous, extents,
             )  # fmt: skip
-            if code >= 0:
-                break
-            if code == -3:  # a prismatic joint beyond the lever arms' assumption: widen them
-                levers, extents = self._levers_for(q0, q1), np.full(len(q0), np.inf)
+            if code == kernels.MOTION_BEYOND_LEVERS:  # a prismatic joint beyond them: widen them
+                levers, extents = world.levers_for(q0, q1), np.full(len(q0), np.inf)
                 continue
+            if code != kernels.MOTION_SCRATCH_SHORT:
+                break
             scratch = self._grow_motion_scratch(steps + 1)
         if code == kernels.MOTION_BAD_INPUT:
             raise InputError(
@@ -1026,8 +493,8 @@ class CollisionChecker:
         while code != kernels.MOTION_FREE:
             q = q0 + t * (q1 - q0)
             if code != kernels.MOTION_NEED_EXACT:  # colliding, or a proof too long to finish
-                self.stats.state_checks += int(ctrl[3])
-                return t, int(ctrl[3]), q, before(t)
+                self.stats.state_checks += int(ctrl[kernels.CTRL_CHECKED])
+                return t, int(ctrl[kernels.CTRL_CHECKED]), q, before(t)
             # exact distances of the pairs the spheres could not decide
             self.stats.undecided_states += 1
             reach = float(out[0])
@@ -1039,21 +506,21 @@ class CollisionChecker:
                 result = self._pin.computeDistance(self.geometry_model, self.geometry_data, int(p))
                 d = float(result.min_distance) - margin
                 if not d > 0.0:  # within the margin (or colliding)
-                    self.stats.state_checks += int(ctrl[3])
-                    return t, int(ctrl[3]), q, before(t)
+                    self.stats.state_checks += int(ctrl[kernels.CTRL_CHECKED])
+                    return t, int(ctrl[kernels.CTRL_CHECKED]), q, before(t)
                 rate = rates[p]
                 if rate > 0:
                     reach = min(reach, d / rate)
             if not kernels.motion_record(t, reach, steps, found, ivals, ctrl, tcur):
-                self.stats.state_checks += int(ctrl[3])
-                return t, int(ctrl[3]), q, before(t)
+                self.stats.state_checks += int(ctrl[kernels.CTRL_CHECKED])
+                return t, int(ctrl[kernels.CTRL_CHECKED]), q, before(t)
             code, t = kernels.check_motion_ca(
                 q0, q1, rates, levers, steps, self._F, self._I, self._GF, self._GI, margin, found,
                 queue, ivals, ctrl, tcur, undecided, out,
             )  # fmt: skip
-        self.stats.state_checks += int(ctrl[3])
-        self.last_motion_proven = bool(ctrl[7])
-        return -1.0, int(ctrl[3]), q1, 1.0
+        self.stats.state_checks += int(ctrl[kernels.CTRL_CHECKED])
+        self.last_motion_proven = bool(ctrl[kernels.CTRL_PROVEN])
+        return -1.0, int(ctrl[kernels.CTRL_CHECKED]), q1, 1.0
 
     def motion_margin(self, continuous: bool) -> float:
         """The distance (m) a motion check makes every pair keep: the padding, plus in a
@@ -1061,28 +528,23 @@ class CollisionChecker:
         spare)."""
         return self.padding + (self.contact_tolerance if continuous else 0.0)
 
-    def _levers_for(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-        """The lever arms, widened when a prismatic joint is beyond the extension they assume."""
-        if not self._prismatic.size:
-            return self._levers
-        values = np.maximum(np.abs(q0[self._prismatic]), np.abs(q1[self._prismatic]))
-        if (values <= self._extents[self._prismatic] + 1e-12).all():
-            return self._levers
-        extents = self._extents.copy()
-        extents[self._prismatic] = np.maximum(extents[self._prismatic], values)
-        return self._body_levers(self._body_joint, self._body_spheres, extents)
+    def levers_for(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """The lever arms (B, nq) for the motion ``q0 -> q1`` (see
+        :meth:`CollisionWorld.levers_for`)."""
+        return self.world.levers_for(q0, q1)
 
-    def _grow_motion_scratch(self, states: int) -> tuple:
+    def _grow_motion_scratch(self, states: int) -> _MotionScratch:
         size = max(states, 256)
-        self._motion_scratch = (
+        n_pairs = self.world.n_pairs
+        self._motion_scratch = _MotionScratch(
             np.empty(size, dtype=np.bool_),  # grid states proven
             np.empty((2 * size + 2, 2), dtype=np.int64),  # bisection queue
             np.empty((4 * size + 4096, 2)),  # proven stretches [t0, t1]
             np.zeros(kernels.CTRL_SIZE, dtype=np.int64),  # control
             np.zeros(2),  # ordered walk: next state, last free state
-            np.empty(len(self._p_a), dtype=np.bool_),
-            np.zeros(1),
-            np.zeros(len(self._p_a)),  # per-pair travel bounds (m)
+            np.empty(n_pairs, dtype=np.bool_),  # the pairs left to coal
+            np.zeros(1),  # the fraction the other pairs allow
+            np.zeros(n_pairs),  # per-pair travel bounds (m)
         )
         return self._motion_scratch
 

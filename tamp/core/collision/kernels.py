@@ -1,5 +1,5 @@
-"""Compiled kernels of the fast collision filter: forward kinematics, sphere tests, and motion
-checks by conservative advancement.
+"""Compiled kernels of the fast collision filter: sphere tests, and motion checks by
+conservative advancement (forward kinematics: :mod:`tamp.core.fk_kernels`).
 
 A joint vector is classified as
 
@@ -32,8 +32,8 @@ square root), and the kernels take the larger of that and ``g / rate``. It count
 directions, which the sum over joints of ``|dq_i|`` times a lever arm does not: on the
 MotionBenchMaker planners' motions it checks 30 % fewer states for the same verdicts.
 
-The data layout (contiguous arrays built by :class:`tamp.core.collision.CollisionChecker` and
-packed by :func:`pack`):
+The data layout (contiguous arrays built by :func:`tamp.core.collision.compile_world`, packed
+by :func:`pack` and read by the kernels as a :class:`FilterModel`, field by name):
 
 - joints ``J``: ``j_parent`` (-1 = the world), ``j_place`` (J, 4, 4) joint placement in its
   parent joint frame, ``j_axis`` (J, 3) axis in the joint frame, ``j_kind`` (0 revolute,
@@ -57,12 +57,51 @@ security margin).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba as nb
 import numpy as np
 
+from tamp.core import fk_kernels as fk
 from tamp.core import gjk_kernels as gk
 from tamp.core import jit_cache
+from tamp.core.fk_kernels import joint_poses, world_axis
+
+__all__ = [
+    "COLLIDING",
+    "CTRL_CHECKED",
+    "CTRL_PROVEN",
+    "CTRL_SIZE",
+    "FREE",
+    "MOTION_BAD_INPUT",
+    "MOTION_BEYOND_LEVERS",
+    "MOTION_COLLIDING",
+    "MOTION_FREE",
+    "MOTION_NEED_EXACT",
+    "MOTION_SCRATCH_SHORT",
+    "MOTION_UNDECIDABLE",
+    "UNDECIDED",
+    "ExactModel",
+    "FilterModel",
+    "MotionWork",
+    "Scratch",
+    "body_speed_bounds",
+    "classify_batch",
+    "evaluate_state",
+    "exact_pair_lower",
+    "joint_poses",
+    "make_scratch",
+    "motion_begin",
+    "motion_compiled",
+    "motion_record",
+    "motion_work",
+    "pack",
+    "pack_exact",
+    "pair_travel",
+    "unpack_exact",
+    "unpack_model",
+    "world_axis",
+]
 
 FREE = 0
 COLLIDING = 1
@@ -107,6 +146,47 @@ _FLOAT_FIELDS = (
 )
 
 
+#: The sphere filter's model as the kernels read it (:func:`unpack_model`): the arrays of the
+#: module docstring, by name. A named tuple: numba lays it out as a plain tuple (no cost), and a
+#: field is read by name (``model.p_a``), not by its place.
+FilterModel = namedtuple(
+    "FilterModel",
+    (
+        "j_parent", "j_place", "j_axis", "j_kind", "b_joint", "b_bound", "b_outer", "outer",
+        "o_child", "fine", "b_inner", "inner", "o_kind", "o_X_OW", "o_param", "o_bound",
+        "o_planes", "planes", "p_a", "p_b", "p_kind",
+    ),
+)  # fmt: skip
+
+#: The exact shapes for the compiled GJK as the kernels read them (:func:`unpack_exact`; the
+#: fields as :func:`pack_exact` describes them).
+ExactModel = namedtuple(
+    "ExactModel",
+    (
+        "b_gkind", "b_gvert", "gverts", "b_gpose", "b_gparam", "o_gkind", "o_gvert", "overts",
+        "o_gpose", "o_gparam", "gadj_start", "gadj", "oadj_start", "oadj",
+    ),
+)  # fmt: skip
+
+#: The scratch space of the state and motion kernels (:func:`make_scratch`), by name: joint
+#: poses ``T`` (J, 4, 4); world centres of the coarse, fine and inner spheres and of the
+#: bodies' bounding spheres (``*_w``, (N, 3)); per body, how far its centres are known
+#: (``level``); per pair, its clearance fraction this state (``t_pair``) and whether it was
+#: refined; the stamp of each coarse sphere's fine centres (``fine_at``); the GJK's float and
+#: bool scratch (``gfs``, ``gbs``); the candidates of pass 2 (``top_t``, ``top_p``); the pair
+#: cache of one motion (``cache_t``, ``cache_tau``, ``cache_ok``); a state ``q`` (J,); the joint
+#: twists (J, 6) and body speeds (B, 3); and :func:`motion_rates`' ``axes`` (J, 4),
+#: ``contrib`` (B, J), ``body`` (B,) and ``mark`` (J,).
+Scratch = namedtuple(
+    "Scratch",
+    (
+        "T", "outer_w", "fine_w", "inner_w", "bound_w", "level", "t_pair", "refined", "fine_at",
+        "gfs", "gbs", "top_t", "top_p", "cache_t", "cache_tau", "cache_ok", "q", "twists",
+        "speed", "axes", "contrib", "body", "mark",
+    ),
+)  # fmt: skip
+
+
 def _concat(
     arrays: dict, header: list[int], int_fields, float_fields, float_lead: list[float]
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +221,9 @@ def pack(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 @nb.njit(**_JIT)
-def _unpack(F, I):
+def unpack_model(F, I):
+    """The :class:`FilterModel` of the packed arrays ``F``, ``I`` (:func:`pack`): views, no
+    copy. For compiled callers that hold the model across many checks (the planners)."""
     J, B, S, Sf, Si, O, Pl, P = I[0], I[1], I[2], I[3], I[4], I[5], I[6], I[7]
     k = 8
     j_parent = I[k : k + J]
@@ -185,79 +267,10 @@ def _unpack(F, I):
     o_bound = F[f : f + 4 * O].reshape((O, 4))
     f += 4 * O
     planes = F[f : f + 4 * Pl].reshape((Pl, 4))
-    return (
+    return FilterModel(
         j_parent, j_place, j_axis, j_kind, b_joint, b_bound, b_outer, outer, o_child, fine,
         b_inner, inner, o_kind, o_X_OW, o_param, o_bound, o_planes, planes, p_a, p_b, p_kind,
     )  # fmt: skip
-
-
-@nb.njit(**_JIT)
-def joint_poses(q, j_parent, j_place, j_axis, j_kind, out):
-    """World poses (J, 4, 4) of every joint frame at ``q`` into ``out`` (no allocation; every
-    element indexed, no row slices, which cost reference counting in numba)."""
-    n = j_parent.shape[0]
-    for j in range(n):
-        # local = j_place[j] @ M(q_j): M is exp(axis * q) for revolute, a translation for prismatic
-        x = j_axis[j, 0]
-        y = j_axis[j, 1]
-        z = j_axis[j, 2]
-        if j_kind[j] == 0 and x == 0.0 and y == 0.0 and z == 1.0:
-            # about the joint frame's z axis, as most robot descriptions have it: the same
-            # values as the general case below, with its zero terms left out
-            c = math.cos(q[j])
-            s = math.sin(q[j])
-            for r in range(3):
-                P0, P1 = j_place[j, r, 0], j_place[j, r, 1]
-                out[j, r, 0] = P0 * c + P1 * s
-                out[j, r, 1] = P1 * c - P0 * s
-                out[j, r, 2] = j_place[j, r, 2]
-                out[j, r, 3] = j_place[j, r, 3]
-        else:
-            if j_kind[j] == 0:
-                c = math.cos(q[j])
-                s = math.sin(q[j])
-                C = 1.0 - c
-                m00 = c + x * x * C
-                m01 = x * y * C - z * s
-                m02 = x * z * C + y * s
-                m10 = y * x * C + z * s
-                m11 = c + y * y * C
-                m12 = y * z * C - x * s
-                m20 = z * x * C - y * s
-                m21 = z * y * C + x * s
-                m22 = c + z * z * C
-                tx = 0.0
-                ty = 0.0
-                tz = 0.0
-            else:
-                m00 = m11 = m22 = 1.0
-                m01 = m02 = m10 = m12 = m20 = m21 = 0.0
-                tx = x * q[j]
-                ty = y * q[j]
-                tz = z * q[j]
-            for r in range(3):
-                # row r of local = P[r] @ [M | t]
-                P0, P1, P2 = j_place[j, r, 0], j_place[j, r, 1], j_place[j, r, 2]
-                out[j, r, 0] = P0 * m00 + P1 * m10 + P2 * m20
-                out[j, r, 1] = P0 * m01 + P1 * m11 + P2 * m21
-                out[j, r, 2] = P0 * m02 + P1 * m12 + P2 * m22
-                out[j, r, 3] = P0 * tx + P1 * ty + P2 * tz + j_place[j, r, 3]
-        p = j_parent[j]
-        if p >= 0:  # composed with the parent's world pose
-            a00, a01, a02 = out[j, 0, 0], out[j, 0, 1], out[j, 0, 2]
-            a10, a11, a12 = out[j, 1, 0], out[j, 1, 1], out[j, 1, 2]
-            a20, a21, a22 = out[j, 2, 0], out[j, 2, 1], out[j, 2, 2]
-            t0, t1, t2 = out[j, 0, 3], out[j, 1, 3], out[j, 2, 3]
-            for r in range(3):
-                A0, A1, A2, A3 = out[p, r, 0], out[p, r, 1], out[p, r, 2], out[p, r, 3]
-                out[j, r, 0] = A0 * a00 + A1 * a10 + A2 * a20
-                out[j, r, 1] = A0 * a01 + A1 * a11 + A2 * a21
-                out[j, r, 2] = A0 * a02 + A1 * a12 + A2 * a22
-                out[j, r, 3] = A0 * t0 + A1 * t1 + A2 * t2 + A3
-        out[j, 3, 0] = 0.0
-        out[j, 3, 1] = 0.0
-        out[j, 3, 2] = 0.0
-        out[j, 3, 3] = 1.0
 
 
 @nb.njit(**_INLINE)
@@ -419,17 +432,6 @@ def _remember(p, t, tau, cache_t, cache_tau, cache_ok):
 
 
 @nb.njit(**_INLINE)
-def world_axis(T, j, j_axis):
-    """Joint ``j``'s axis in the world frame at the joint poses ``T`` (a unit vector)."""
-    ux, uy, uz = j_axis[j, 0], j_axis[j, 1], j_axis[j, 2]
-    return (
-        T[j, 0, 0] * ux + T[j, 0, 1] * uy + T[j, 0, 2] * uz,
-        T[j, 1, 0] * ux + T[j, 1, 1] * uy + T[j, 1, 2] * uz,
-        T[j, 2, 0] * ux + T[j, 2, 1] * uy + T[j, 2, 2] * uz,
-    )
-
-
-@nb.njit(**_INLINE)
 def _joint_twists(q0, q1, T, j_parent, j_axis, j_kind, twists):
     """For every joint frame j, the motion's angular velocity ``twists[j, :3]`` (rad per unit
     of the motion's fraction, world frame) and ``twists[j, 3:]``, the sum over the joints up
@@ -498,40 +500,15 @@ def _stretch(gap, rate, kind, a, b_joint, b_bound, bound_w, twists, speed):
 
 @nb.njit(**_NO_REFCOUNT)
 def evaluate_state(
-    q,
-    model,
-    exact,
-    use_exact,
-    padding,
-    rates,
-    want_clearance,
-    undecided,
-    T,
-    outer_w,
-    fine_w,
-    inner_w,
-    bound_w,
-    level,
-    t_pair,
-    refined,
-    stamp,
-    fine_at,
-    gfs,
-    gbs,
-    top_t,
-    top_p,
-    t_now,
-    cache_t,
-    cache_tau,
-    cache_ok,
-    q0,
-    q1,
-    twists,
-    speed,
-):
+    q, model, exact, use_exact, padding, rates, want_clearance, undecided, work, stamp, t_now,
+    q0, q1,
+):  # fmt: skip
     """Classify joint vector ``q``; returns ``(status, clearance)``.
 
-    ``model`` is the unpacked tuple; ``undecided`` (P,) receives the pairs for the exact check.
+    ``model`` is the :class:`FilterModel`, ``exact`` the :class:`ExactModel` (used when
+    ``use_exact``); ``undecided`` (P,) receives the pairs for the exact check; ``work`` is the
+    :class:`Scratch` and ``stamp`` a number no earlier state evaluated with ``work`` had (it
+    marks the fine-sphere centres this state computes).
     With ``want_clearance``, ``clearance`` is the fraction of the motion ``q0 -> q1`` (with
     per-pair travel bounds ``rates``, m; :func:`motion_rates`) over which the state provably
     stays free, capped at 1; otherwise 0. ``speed[:, 2]`` (B,) then holds the motion's bounds on
@@ -544,12 +521,21 @@ def evaluate_state(
     earlier state stays proven free for ``cache_tau[p]`` around ``cache_t[p]`` (where
     ``cache_ok[p]``): what is left of that stretch at ``t_now`` is a lower bound on its
     clearance here, so the pair needs no sphere test while it lasts (pass 2 may still refine it
-    when it binds). The remaining arguments are scratch space.
+    when it binds).
+
+    Compiled without reference counting: taking the arrays out of ``model`` and ``work`` then
+    costs nothing (with it, an atomic count per array, in and out, for every state).
     """
     (
         j_parent, j_place, j_axis, j_kind, b_joint, b_bound, b_outer, outer, o_child, fine,
         b_inner, inner, o_kind, o_X_OW, o_param, o_bound, o_planes, planes, p_a, p_b, p_kind,
     ) = model  # fmt: skip
+    T, outer_w, fine_w = work.T, work.outer_w, work.fine_w
+    inner_w, bound_w = work.inner_w, work.bound_w
+    level, t_pair, refined, fine_at = work.level, work.t_pair, work.refined, work.fine_at
+    gfs, gbs, top_t, top_p = work.gfs, work.gbs, work.top_t, work.top_p
+    cache_t, cache_tau, cache_ok = work.cache_t, work.cache_tau, work.cache_ok
+    twists, speed = work.twists, work.speed
     joint_poses(q, j_parent, j_place, j_axis, j_kind, T)
     n_bodies = b_joint.shape[0]
     for b in range(n_bodies):
@@ -676,26 +662,28 @@ def evaluate_state(
 
 
 @nb.njit(**_JIT)
-def _scratch(model):
-    J = model[0].shape[0]
-    B = model[4].shape[0]
-    return (
+def make_scratch(model):
+    """A new :class:`Scratch` for ``model`` (a :class:`FilterModel`): what one thread's state
+    and motion checks write, allocated once and kept by a compiled caller across checks."""
+    J = model.j_parent.shape[0]
+    B = model.b_joint.shape[0]
+    return Scratch(
         np.empty((J, 4, 4)),
-        np.empty((model[7].shape[0], 3)),
-        np.empty((model[9].shape[0], 3)),
-        np.empty((model[11].shape[0], 3)),
+        np.empty((model.outer.shape[0], 3)),
+        np.empty((model.fine.shape[0], 3)),
+        np.empty((model.inner.shape[0], 3)),
         np.empty((B, 3)),
         np.zeros(B, dtype=np.int64),
-        np.empty(model[18].shape[0]),
-        np.zeros(model[18].shape[0], dtype=np.bool_),
-        np.full(model[7].shape[0], -1, dtype=np.int64),
+        np.empty(model.p_a.shape[0]),
+        np.zeros(model.p_a.shape[0], dtype=np.bool_),
+        np.full(model.outer.shape[0], -1, dtype=np.int64),
         np.empty(60),
         np.zeros(8, dtype=np.bool_),
         np.empty(_REFINE + 1),
         np.empty(_REFINE + 1, dtype=np.int64),
-        np.empty(model[18].shape[0]),
-        np.empty(model[18].shape[0]),
-        np.zeros(model[18].shape[0], dtype=np.bool_),
+        np.empty(model.p_a.shape[0]),
+        np.empty(model.p_a.shape[0]),
+        np.zeros(model.p_a.shape[0], dtype=np.bool_),
         np.empty(J),
         np.zeros((J, 6)),  # joint twists
         np.zeros((B, 3)),  # body speeds
@@ -706,6 +694,33 @@ def _scratch(model):
     )
 
 
+#: The scratch of one motion check at a time (:func:`motion_work`), kept by a caller across
+#: motions: ``found`` (the grid states proven), ``queue`` (the bisection queue), ``ivals``
+#: (the proven stretches [t0, t1]), ``ctrl`` (:data:`CTRL_SIZE`), ``tcur`` (the ordered walk's
+#: next and last free state), ``undecided`` (P,) the pairs left to coal, ``out`` (1,) the
+#: fraction the other pairs allow, ``rates`` (P,) the per-pair travel bounds (m).
+MotionWork = namedtuple(
+    "MotionWork", ("found", "queue", "ivals", "ctrl", "tcur", "undecided", "out", "rates")
+)
+
+
+@nb.njit(**_JIT)
+def motion_work(model, states, stretches):
+    """A new :class:`MotionWork` for ``model``: room for motions of up to ``states`` grid
+    states and ``stretches`` proven stretches (a proof that needs more is MOTION_UNDECIDABLE)."""
+    n_pairs = model.p_a.shape[0]
+    return MotionWork(
+        np.empty(states, dtype=np.bool_),
+        np.empty((2 * states + 2, 2), dtype=np.int64),
+        np.empty((stretches, 2)),
+        np.zeros(CTRL_SIZE, dtype=np.int64),
+        np.zeros(2),
+        np.zeros(n_pairs, dtype=np.bool_),
+        np.zeros(1),
+        np.zeros(n_pairs),
+    )
+
+
 @nb.njit(**_JIT)
 def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecided):
     """Classify every row of ``Q`` (N, J) into ``status`` (N,) and ``undecided`` (N, P).
@@ -713,20 +728,16 @@ def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecide
     With ``stop_at_collision``, returns at the first COLLIDING row; the return value is the
     number of rows classified.
     """
-    model = _unpack(F, I)
-    exact = _unpack_exact(GF, GI)
+    model = unpack_model(F, I)
+    exact = unpack_exact(GF, GI)
     use_exact = GF[0] > 0.0
-    (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok, _, twists, speed, _, _, _,
-     _) = _scratch(model)  # fmt: skip
-    rates = np.zeros(model[18].shape[0])
+    work = make_scratch(model)
+    rates = np.zeros(model.p_a.shape[0])
     n = Q.shape[0]
     for i in range(n):
         s, _ = evaluate_state(
-            Q[i], model, exact, use_exact, padding, rates, False, undecided[i], T, outer_w,
-            fine_w, inner_w,
-            bound_w, level, t_pair, refined, i, fine_at, gfs, gbs, top_t, top_p, 0.0, cache_t,
-            cache_tau, cache_ok, Q[i], Q[i], twists, speed,
+            Q[i], model, exact, use_exact, padding, rates, False, undecided[i], work, i, 0.0,
+            Q[i], Q[i],
         )  # fmt: skip
         status[i] = s
         if stop_at_collision and s == COLLIDING:
@@ -734,15 +745,25 @@ def classify_batch(Q, F, I, GF, GI, padding, stop_at_collision, status, undecide
     return n
 
 
-#: codes returned by :func:`check_motion_ca`
+#: codes returned by :func:`check_motion_ca`, :func:`motion_begin` and :func:`motion_compiled`
 MOTION_FREE = 0
 MOTION_COLLIDING = 1
 MOTION_NEED_EXACT = 2
 MOTION_UNDECIDABLE = 3  # the proof needs more states than the scratch holds: count as colliding
 MOTION_BAD_INPUT = 4
+#: (:func:`motion_begin`, :func:`motion_compiled`) the grid scratch ``found`` and ``queue`` is
+#: too small for the motion's ``steps + 1`` states: grow it and call again
+MOTION_SCRATCH_SHORT = -1
+#: (:func:`motion_begin`) a prismatic joint is beyond the extents the lever arms assume: widen
+#: them (:meth:`tamp.core.collision.CollisionWorld.levers_for`) and call again
+MOTION_BEYOND_LEVERS = -3
 
 # ctrl fields of the resumable motion check
 _NEXT_K, _HEAD, _TAIL, _CHECKED, _N_IVALS, _PHASE, _CONTINUOUS, _PROVEN, _FOUND = range(9)
+#: ``ctrl[CTRL_CHECKED]``: the states a motion check has evaluated so far
+CTRL_CHECKED = _CHECKED
+#: ``ctrl[CTRL_PROVEN]``: 1 when the motion a check called free was proven free continuously
+CTRL_PROVEN = _PROVEN
 #: the length of the ``ctrl`` array a motion check takes
 CTRL_SIZE = 9
 _PHASE_GRID, _PHASE_GAPS, _PHASE_ORDERED = range(3)
@@ -867,9 +888,9 @@ def check_motion_ca(
       still unproven;
     - ordered: from the start onwards, each state proving the stretch up to the next one.
 
-    Returns ``(code, t)``: MOTION_FREE (``ctrl[7]`` then says whether the motion is proven free
-    continuously: always in a continuous check, and in a discrete one when the proven stretches
-    happen to cover it); MOTION_COLLIDING at fraction t; MOTION_NEED_EXACT when
+    Returns ``(code, t)``: MOTION_FREE (``ctrl[CTRL_PROVEN]`` then says whether the motion is
+    proven free continuously: always in a continuous check, and in a discrete one when the
+    proven stretches happen to cover it); MOTION_COLLIDING at fraction t; MOTION_NEED_EXACT when
     the spheres cannot decide the state at t: its undecided pairs are in ``undecided`` and
     ``out[0]`` holds the fraction the other pairs allow -- the caller checks those pairs
     exactly, calls :func:`motion_record` with what the exact distances prove, and calls again
@@ -877,12 +898,12 @@ def check_motion_ca(
     positive length (free states have positive clearance; the caller counts exact distances
     under its contact tolerance as collisions), so the check terminates.
     """
-    model = _unpack(F, I)
-    exact = _unpack_exact(GF, GI)
+    model = unpack_model(F, I)
+    exact = unpack_exact(GF, GI)
     clock = np.zeros(1, dtype=np.int64)
     return _check_motion_core(
         q0, q1, rates, levers, steps, model, exact, GF[0] > 0.0, padding, found, queue, ivals,
-        ctrl, tcur, undecided, out, _scratch(model), clock,
+        ctrl, tcur, undecided, out, make_scratch(model), clock,
     )  # fmt: skip
 
 
@@ -892,12 +913,11 @@ def _check_motion_core(
     tcur, undecided, out, work, clock,
 ):  # fmt: skip
     """:func:`check_motion_ca` on an unpacked model and caller-held scratch: ``work`` is
-    :func:`_scratch`'s tuple, kept across motions by a compiled caller, and ``clock`` (1,) a
+    :class:`Scratch`, kept across motions by a compiled caller, and ``clock`` (1,) a
     state counter that only grows while ``work`` is in use (it stamps the fine-sphere centres
     each state computes, so a later state never takes an earlier state's for its own)."""
-    (T, outer_w, fine_w, inner_w, bound_w, level, t_pair, refined, fine_at, gfs, gbs, top_t,
-     top_p, cache_t, cache_tau, cache_ok, q, twists, speed, _, _, _, _) = work  # fmt: skip
-    body_accelerations(q0, q1, levers, model[0], model[3], model[4], speed)
+    q = work.q
+    body_accelerations(q0, q1, levers, model.j_parent, model.j_kind, model.b_joint, work.speed)
     while True:
         phase = ctrl[_PHASE]
         if phase == _PHASE_GRID:
@@ -939,9 +959,8 @@ def _check_motion_core(
         ctrl[_CHECKED] += 1
         clock[0] += 1
         status, c = evaluate_state(
-            q, model, exact, use_exact, padding, rates, True, undecided, T, outer_w, fine_w,
-            inner_w, bound_w, level, t_pair, refined, clock[0], fine_at, gfs, gbs, top_t,
-            top_p, t, cache_t, cache_tau, cache_ok, q0, q1, twists, speed,
+            q, model, exact, use_exact, padding, rates, True, undecided, work, clock[0], t, q0,
+            q1,
         )  # fmt: skip
         if status == COLLIDING:
             return MOTION_COLLIDING, t
@@ -975,9 +994,9 @@ def motion_rates(q0, q1, levers, model, rates, T, axes, contrib, body, mark):
     ``contrib`` (B, J), ``body`` (B,) and ``mark`` (J,) int64.
     """
     j_parent, j_place, j_axis, j_kind, b_joint, b_bound = (
-        model[0], model[1], model[2], model[3], model[4], model[5],
+        model.j_parent, model.j_place, model.j_axis, model.j_kind, model.b_joint, model.b_bound,
     )  # fmt: skip
-    p_a, p_b, p_kind = model[18], model[19], model[20]
+    p_a, p_b, p_kind = model.p_a, model.p_b, model.p_kind
     n_joints = q0.shape[0]
     joint_poses(q0, j_parent, j_place, j_axis, j_kind, T)
     for i in range(n_joints):  # each joint's world axis and step, once for every body
@@ -1051,7 +1070,7 @@ def pair_travel(q0, q1, levers, F, I, rates):
     ``rates`` for the motion ``q0 -> q1``; returns the largest travel of any body point (m)."""
     J, B = q0.shape[0], levers.shape[0]
     return motion_rates(
-        q0, q1, levers, _unpack(F, I), rates, np.empty((J, 4, 4)), np.empty((J, 4)),
+        q0, q1, levers, unpack_model(F, I), rates, np.empty((J, 4, 4)), np.empty((J, 4)),
         np.empty((B, J)), np.empty(B), np.empty(J, dtype=np.int64),
     )  # fmt: skip
 
@@ -1097,17 +1116,17 @@ def body_speed_bounds(q0, q1, t, levers, F, I, out):
     speed changing no faster than C anywhere on the motion (per unit of the motion's
     fraction; V is inf where the state gives no bound). Within ``s`` of ``t`` a point then
     moves at most ``s V + s^2 C / 2`` (m)."""
-    model = _unpack(F, I)
-    work = _scratch(model)
-    T, bound_w, q, twists, speed = work[0], work[4], work[16], work[17], work[18]
-    body_accelerations(q0, q1, levers, model[0], model[3], model[4], speed)
+    model = unpack_model(F, I)
+    work = make_scratch(model)
+    T, bound_w, q, twists, speed = work.T, work.bound_w, work.q, work.twists, work.speed
+    body_accelerations(q0, q1, levers, model.j_parent, model.j_kind, model.b_joint, speed)
     for j in range(q0.shape[0]):
         q[j] = q0[j] + t * (q1[j] - q0[j])
-    joint_poses(q, model[0], model[1], model[2], model[3], T)
-    _joint_twists(q0, q1, T, model[0], model[2], model[3], twists)
-    for b in range(model[4].shape[0]):
-        _to_world_rows(T, model[4][b], model[5], b, b + 1, bound_w)
-        _body_speed(b, model[4], model[5], bound_w, twists, speed)
+    joint_poses(q, model.j_parent, model.j_place, model.j_axis, model.j_kind, T)
+    _joint_twists(q0, q1, T, model.j_parent, model.j_axis, model.j_kind, twists)
+    for b in range(model.b_joint.shape[0]):
+        _to_world_rows(T, model.b_joint[b], model.b_bound, b, b + 1, bound_w)
+        _body_speed(b, model.b_joint, model.b_bound, bound_w, twists, speed)
         out[b, 0] = speed[b, 0]
         out[b, 1] = speed[b, 2]
 
@@ -1137,21 +1156,22 @@ def motion_begin(
 ):
     """Start checking the motion ``q0 -> q1``: per-pair travel bounds ``rates`` (P,) from the
     lever arms ``levers`` (B, nq), a grid of steps for ``resolution`` (m), then the first
-    :func:`check_motion_ca` call. Returns ``(code, t, steps)``; a code of -1 means the scratch
-    holds fewer than ``steps + 1`` grid states (grow it and call again); -3 that a joint is
-    beyond ``extents`` (nq,), the magnitudes the lever arms assume (widen them and call again);
-    MOTION_BAD_INPUT a non-finite joint value or a resolution that is not a positive length."""
+    :func:`check_motion_ca` call. Returns ``(code, t, steps)``; MOTION_SCRATCH_SHORT means the
+    scratch holds fewer than ``steps + 1`` grid states (grow it and call again);
+    MOTION_BEYOND_LEVERS that a joint is beyond ``extents`` (nq,), the magnitudes the lever arms
+    assume (widen them and call again); MOTION_BAD_INPUT a non-finite joint value or a
+    resolution that is not a positive length."""
     if not resolution > 0.0 or not math.isfinite(resolution):
         return MOTION_BAD_INPUT, -1.0, 0
     for j in range(q0.shape[0]):
         if not (math.isfinite(q0[j]) and math.isfinite(q1[j])):
             return MOTION_BAD_INPUT, -1.0, 0
         if abs(q0[j]) > extents[j] or abs(q1[j]) > extents[j]:
-            return -3, -1.0, 0  # a prismatic joint beyond what the lever arms assume
+            return MOTION_BEYOND_LEVERS, -1.0, 0
     top = pair_travel(q0, q1, levers, F, I, rates)
     steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
     if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
-        return -1, -1.0, steps
+        return MOTION_SCRATCH_SHORT, -1.0, steps
     motion_start(steps, ordered, found, queue, ctrl, tcur, continuous)
     code, t = check_motion_ca(
         q0, q1, rates, levers, steps, F, I, GF, GI, padding, found, queue, ivals, ctrl, tcur,
@@ -1170,8 +1190,9 @@ def motion_compiled(
     :func:`motion_begin` and :func:`check_motion_ca` do, without their per-call unpacking and
     allocation. The exact shapes must cover every pair (``GF[0] > 0``), so that no state is
     left to coal. The joints must lie within the extents ``levers`` assume (the caller widens
-    them first). Returns ``(code, t, steps)`` as :func:`motion_begin` does (-1: grow ``found``
-    and ``queue`` to ``steps + 1`` and ``2 * steps + 2`` and call again).
+    them first). Returns ``(code, t, steps)`` as :func:`motion_begin` does
+    (MOTION_SCRATCH_SHORT: grow ``found`` and ``queue`` to ``steps + 1`` and ``2 * steps + 2``
+    and call again).
 
     Compiled without reference counting, like :func:`_check_motion_core`: with it, taking the
     arrays out of the three tuples cost an atomic count per array, in and out, on every
@@ -1179,12 +1200,12 @@ def motion_compiled(
     motions."""
     # (the joint poses' scratch is free: every state computes its own)
     top = motion_rates(
-        q0, q1, levers, model, rates, work[0], work[19], work[20], work[21], work[22]
+        q0, q1, levers, model, rates, work.T, work.axes, work.contrib, work.body, work.mark
     )  # fmt: skip
     steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
     if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
-        return -1, -1.0, steps
-    cache_ok = work[15]
+        return MOTION_SCRATCH_SHORT, -1.0, steps
+    cache_ok = work.cache_ok
     for p in range(cache_ok.shape[0]):  # the pair cache holds for one motion only
         cache_ok[p] = False
     motion_start(steps, False, found, queue, ctrl, tcur, continuous)
@@ -1228,7 +1249,9 @@ def pack_exact(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 @nb.njit(**_JIT)
-def _unpack_exact(GF, GI):
+def unpack_exact(GF, GI):
+    """The :class:`ExactModel` of the packed arrays ``GF``, ``GI`` (:func:`pack_exact`): views,
+    no copy."""
     B, O, V, Vo = GI[0], GI[1], GI[2], GI[3]
     Ga, Ge, Oa, Oe = GI[4], GI[5], GI[6], GI[7]
     k = 8
@@ -1259,8 +1282,10 @@ def _unpack_exact(GF, GI):
     o_gpose = GF[f : f + 12 * O].reshape((O, 12))
     f += 12 * O
     o_gparam = GF[f : f + 5 * O].reshape((O, 5))
-    return (b_gkind, b_gvert, gverts, b_gpose, b_gparam, o_gkind, o_gvert, overts, o_gpose,
-            o_gparam, gadj_start, gadj, oadj_start, oadj)  # fmt: skip
+    return ExactModel(
+        b_gkind, b_gvert, gverts, b_gpose, b_gparam, o_gkind, o_gvert, overts, o_gpose,
+        o_gparam, gadj_start, gadj, oadj_start, oadj,
+    )  # fmt: skip
 
 
 @nb.njit(**_INLINE)
@@ -1285,7 +1310,13 @@ def exact_pair_lower(p, model, exact, T, bound_w, padding, fs, bs, enough):
     the exact shapes; <= 0 means colliding (or too close to prove apart). ``fs`` (>= 57 floats)
     and ``bs`` (>= 7 bools) are scratch; GJK stops once the bound (minus padding) reaches
     ``enough`` (m)."""
-    b_joint, o_bound, p_a, p_b, p_kind = model[4], model[15], model[18], model[19], model[20]
+    b_joint, o_bound, p_a, p_b, p_kind = (
+        model.b_joint,
+        model.o_bound,
+        model.p_a,
+        model.p_b,
+        model.p_kind,
+    )
     (b_gkind, b_gvert, gverts, b_gpose, b_gparam, o_gkind, o_gvert, overts, o_gpose,
      o_gparam, gadj_start, gadj, oadj_start, oadj) = exact  # fmt: skip
     a = p_a[p]
@@ -1321,4 +1352,4 @@ def exact_pair_lower(p, model, exact, T, bound_w, padding, fs, bs, enough):
 
 
 # compiled code above calls other modules' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (gk,))
+jit_cache.refresh(__name__, (fk, gk))

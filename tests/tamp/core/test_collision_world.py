@@ -1,0 +1,116 @@
+"""The compiled collision world: one compile for the checker and the planners, frozen, read by
+name in the kernels."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from tamp.core.collision import (
+    PAIR_SELF,
+    PAIR_WORLD,
+    CollisionChecker,
+    compile_world,
+    kernels,
+)
+from tamp.core.robot_model import RobotModel
+from tamp.core.scene import Scene, WorldObject
+from tamp.core.shapes import Box
+from tamp.core.transforms import make_pose
+from tamp.errors import InputError
+
+
+@pytest.fixture(scope="module")
+def scene() -> Scene:
+    return Scene.from_objects(
+        WorldObject("table", Box((0.6, 0.8, 0.05)), make_pose((0.5, 0.0, 0.2))),
+        WorldObject("wall", Box((0.05, 0.8, 0.6)), make_pose((0.8, 0.0, 0.5))),
+    )
+
+
+def test_the_world_names_its_pairs_and_its_arrays_are_read_only(
+    panda: RobotModel, scene: Scene
+) -> None:
+    """Every pair is named by its two members; body-obstacle pairs against the scene's
+    obstacles; no array of the world can be written, and no field rebound."""
+    world = compile_world(panda, scene)
+
+    assert world.n_pairs == len(world.pair_names) == len(world.pair_a)
+    for (a, b), i, j, kind in zip(
+        world.pair_names, world.pair_a, world.pair_b, world.pair_kind, strict=True
+    ):
+        assert a == world.body_names[i]
+        assert b == (world.body_names[j] if kind == PAIR_SELF else world.obstacle_names[j])
+    assert {"table", "wall"} == {
+        b for (_, b), k in zip(world.pair_names, world.pair_kind, strict=True) if k == PAIR_WORLD
+    }
+    for field in dataclasses.fields(world):
+        value = getattr(world, field.name)
+        if isinstance(value, np.ndarray):
+            assert not value.flags.writeable, field.name
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        world.levers = np.zeros(1)  # type: ignore[misc]
+    assert world.exact_everywhere
+
+
+def test_the_kernels_read_the_packed_model_by_name(panda: RobotModel, scene: Scene) -> None:
+    """The unpacked filter model's pair fields are the world's pairs, and its joint fields the
+    robot's kinematic arrays."""
+    world = compile_world(panda, scene)
+    model, exact = world.kernel_models()
+
+    np.testing.assert_array_equal(model.p_a, world.pair_a)
+    np.testing.assert_array_equal(model.p_b, world.pair_b)
+    np.testing.assert_array_equal(model.p_kind, world.pair_kind)
+    np.testing.assert_array_equal(model.j_parent, panda.kernel_arrays[0])
+    assert len(model.b_joint) == world.n_bodies == len(exact.b_gkind)
+    assert len(model.o_kind) == len(world.obstacle_names) == len(exact.o_gkind)
+
+
+def test_checkers_share_a_world_and_answer_alike(panda: RobotModel, scene: Scene) -> None:
+    """A checker given a compiled world answers as one that compiles its own; a world of
+    another scene is refused."""
+    world = compile_world(panda, scene)
+    own = CollisionChecker(panda, scene)
+    shared = CollisionChecker(panda, scene, world=world)
+    rng = np.random.default_rng(0)
+    Q = np.array([panda.sample_q(rng) for _ in range(200)])
+
+    assert shared.world is world
+    np.testing.assert_array_equal(own.is_valid_batch(Q), shared.is_valid_batch(Q))
+    assert [bool(own.check_motion(Q[k], Q[k + 1])) for k in range(20)] == [
+        bool(shared.check_motion(Q[k], Q[k + 1])) for k in range(20)
+    ]
+    with pytest.raises(InputError, match="another scene"):
+        CollisionChecker(panda, Scene(), world=world)
+
+
+def test_lever_arms_widen_for_a_prismatic_joint_beyond_its_extent(panda: RobotModel) -> None:
+    """Beyond the fingers' limits the lever arms are widened; within them they are the
+    world's own."""
+    world = compile_world(panda)
+    q = panda.named_pose("ready")
+    far = q.copy()
+    far[world.prismatic[0]] = 0.5
+
+    assert world.levers_for(q, q) is world.levers
+    widened = world.levers_for(q, far)
+    assert (widened >= world.levers).all() and (widened > world.levers).any()
+
+
+def test_motion_codes_are_named() -> None:
+    """The kernels' return codes for a short scratch and for lever arms to widen are named
+    and apart from the verdicts."""
+    codes = {
+        kernels.MOTION_FREE,
+        kernels.MOTION_COLLIDING,
+        kernels.MOTION_NEED_EXACT,
+        kernels.MOTION_UNDECIDABLE,
+        kernels.MOTION_BAD_INPUT,
+        kernels.MOTION_SCRATCH_SHORT,
+        kernels.MOTION_BEYOND_LEVERS,
+    }
+
+    assert len(codes) == 7
