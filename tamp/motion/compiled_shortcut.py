@@ -56,6 +56,7 @@ import numpy as np
 from tamp.core import jit_cache
 from tamp.core.collision import kernels
 from tamp.errors import InputError
+from tamp.motion import metric_kernels
 from tamp.motion.group_space import GroupSpace, edge_key
 
 __all__ = ["SHORTCUT_DEFAULTS", "ShortcutResult", "available", "shortcut_path"]
@@ -73,20 +74,6 @@ SHORTCUT_DEFAULTS = {"rounds": 12, "candidates": 32, "tries": 4, "min_gain": 0.0
 
 # counters: motion checks, states checked, shortcuts accepted, edges left unproven
 _N_COUNTERS = 4
-
-
-@nb.njit(**_JIT)
-def _distance(a, b, weights, l1):
-    """The metric's distance between group vectors ``a`` and ``b``."""
-    s = 0.0
-    if l1:
-        for i in range(a.shape[0]):
-            s += abs(a[i] - b[i]) * weights[i]
-        return s
-    for i in range(a.shape[0]):
-        d = (a[i] - b[i]) * weights[i]
-        s += d * d
-    return math.sqrt(s)
 
 
 @nb.njit(**_JIT)
@@ -218,7 +205,7 @@ def _shorten(
         # the candidates of this round and what each would save
         cum[0] = 0.0
         for k in range(n - 1):
-            cum[k + 1] = cum[k] + _distance(P[k], P[k + 1], weights, l1)
+            cum[k + 1] = cum[k] + metric_kernels.distance(P[k], P[k + 1], weights, l1)
         total = cum[n - 1]
         # the round's span: the whole path first, ``span`` of it in the last round
         width = total * span ** (r / max(U.shape[0] - 1, 1))
@@ -236,7 +223,7 @@ def _shorten(
                 continue  # on one segment: nothing to save
             _point(P, cum, k1, s1, a)
             _point(P, cum, k2, s2, b)
-            gain = (s2 - s1) - _distance(a, b, weights, l1)
+            gain = (s2 - s1) - metric_kernels.distance(a, b, weights, l1)
             if gain <= min_gain:
                 continue
             # insertion into the ranking, largest gain first
@@ -269,12 +256,12 @@ def _shorten(
                 for i in range(dim):
                     tmp[k, i] = P[k, i]
                 tmp_flags[k] = flags[k]
-            if _distance(a, P[k1], weights, l1) > 1e-12:
+            if metric_kernels.distance(a, P[k1], weights, l1) > 1e-12:
                 for i in range(dim):
                     tmp[m2, i] = a[i]
                 m2 += 1
             tmp_flags[m2 - 1] = True  # the shortcut
-            if _distance(b, P[k2 + 1], weights, l1) > 1e-12:
+            if metric_kernels.distance(b, P[k2 + 1], weights, l1) > 1e-12:
                 for i in range(dim):
                     tmp[m2, i] = b[i]
                 tmp_flags[m2] = flags[k2]
@@ -303,7 +290,7 @@ def _shorten(
                 counters[3] += 1
     length = 0.0
     for k in range(n - 1):
-        length += _distance(P[k], P[k + 1], weights, l1)
+        length += metric_kernels.distance(P[k], P[k + 1], weights, l1)
     return n, length
 
 
@@ -426,4 +413,4 @@ def shortcut_path(
 
 
 # compiled code above calls other modules' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (kernels, kernels.fk, kernels.gk))
+jit_cache.refresh(__name__, (kernels, kernels.fk, kernels.gk, metric_kernels))

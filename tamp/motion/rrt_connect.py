@@ -49,6 +49,7 @@ import numpy as np
 from tamp.core import jit_cache
 from tamp.core.collision import kernels
 from tamp.errors import InputError
+from tamp.motion import metric_kernels
 from tamp.motion.group_space import (
     BackendResult,
     GroupSpace,
@@ -93,19 +94,6 @@ _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 
 #: set once the planner is compiled in this process (see :func:`solve`)
 _COMPILED: list[bool] = []
-
-
-@nb.njit(**_JIT)
-def _distance(a, b, weights, l1):
-    s = 0.0
-    if l1:
-        for i in range(a.shape[0]):
-            s += abs(a[i] - b[i]) * weights[i]
-        return s
-    for i in range(a.shape[0]):
-        d = (a[i] - b[i]) * weights[i]
-        s += d * d
-    return math.sqrt(s)
 
 
 @nb.njit(**_JIT)
@@ -201,7 +189,7 @@ def _run(
             t = cur if phase == 0 else 1 - cur
             while True:
                 near = _nearest(X[t], n[t], target, weights, l1)
-                d = _distance(X[t, near], target, weights, l1)
+                d = metric_kernels.distance(X[t, near], target, weights, l1)
                 if phase == 0 and d > radius[t, near]:
                     g = _TRAPPED  # outside the nearest node's domain: the next sample
                     break
@@ -444,4 +432,4 @@ def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray, radius: np.nda
 
 
 # compiled code above calls other modules' (numba's cache would keep an old copy of it)
-jit_cache.refresh(__name__, (kernels, kernels.fk, kernels.gk))
+jit_cache.refresh(__name__, (kernels, kernels.fk, kernels.gk, metric_kernels))
