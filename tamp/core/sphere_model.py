@@ -1,6 +1,6 @@
 """Sphere models of convex bodies: outer spheres that cover a body, inner spheres inside it.
 
-The fast collision filter (:mod:`tamp.core.collision_kernels`) answers most state checks with
+The fast collision filter (:mod:`tamp.core.collision.kernels`) answers most state checks with
 sphere tests alone, and hands only the undecided pairs to coal. That is exact because:
 
 - the **outer** spheres of a body cover it completely, so if no outer sphere touches an

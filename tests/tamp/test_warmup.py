@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tamp.core import collision_kernels
 from tamp.core.collision import checker_for
+from tamp.core.collision import kernels as collision_kernels
 from tamp.core.robot_model import load_robot
 from tamp.core.scene import Scene
 from tamp.core.state import RobotState

@@ -13,7 +13,7 @@
 How: the robot's collision geometry is its links' convex hulls (see
 :mod:`tamp.core.robot_model`); obstacles are exact boxes, cylinders and spheres, and convex hulls
 of meshes. Every answer is exact with respect to that geometry. A compiled sphere filter
-(:mod:`tamp.core.collision_kernels`) settles most states with spheres that provably cover (outer)
+(:mod:`tamp.core.collision.kernels`) settles most states with spheres that provably cover (outer)
 or lie inside (inner) each body; the pairs it cannot settle go to coal's GJK through pinocchio,
 with coal's cached GJK guess turned off and a tolerance of 1e-8 (with the defaults, coal missed
 penetrations of 1 mm here). :meth:`~CollisionChecker.is_valid_exact` skips the filter entirely
