@@ -45,7 +45,7 @@ from stages.interface import (
 )
 from stages.properties import PropertyMap
 from stages.solution import Solution, SubTrajectory
-from stages.stage_jobs import job_identity
+from stages.stage_jobs import MotionInputs, job_identity
 from stages.step_costs import WINDOW, step_costs
 from stages.worker_pool import MotionJob, run_motion_job
 from tamp.errors import InputError, InternalError
@@ -432,9 +432,8 @@ class Stage:
         A job that fails in a worker gives a failed result whose message says why."""
         task = self._task
         opts = tuple(sorted(options.items()))
-        key, seed = job_identity(
-            0 if task is None else task._seed, self.id, state, goal, group, opts
-        )
+        inputs = MotionInputs.of(state, goal, group, opts)
+        key, seed = job_identity(0 if task is None else task._seed, self.id, inputs)
         source = getattr(robot.config, "source", None)
         job = MotionJob(
             "" if source is None else str(source),
@@ -449,7 +448,7 @@ class Stage:
         )
         reuse = getattr(task, "_reuse", None)
         if reuse is not None:
-            reuse_key = reuse.key(self.path, solver, state, goal, group, opts)
+            reuse_key = reuse.key(self.path, solver, inputs)
             found = reuse.get(reuse_key)
             if found is not None:
                 return found

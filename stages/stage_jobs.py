@@ -46,7 +46,7 @@ import numpy as np
 from stages.properties import PropertyMap
 from stages.worker_pool import JobOutcome, MotionJob, WorkerPool, run_motion_job
 
-__all__ = ["JobStats", "MotionReuse", "StageJobs", "job_identity"]
+__all__ = ["JobStats", "MotionInputs", "MotionReuse", "StageJobs", "job_identity"]
 
 logger = logging.getLogger(__name__)
 
@@ -54,22 +54,39 @@ logger = logging.getLogger(__name__)
 LOOKAHEAD = 4
 
 
-def job_identity(
-    task_seed: int,
-    stage_id: int,
-    state: Any,
-    goal: Any,
-    group: str,
-    options: tuple[tuple[str, Any], ...],
-) -> tuple[bytes, int]:
+@dataclass(frozen=True)
+class MotionInputs:
+    """A solver call's inputs as bytes, made once per call for both of its keys (the job's,
+    :func:`job_identity`, and the reuse's, :meth:`MotionReuse.key`): the group, the start
+    joint vector, the scene's collision signature, and the goal with the solver's options."""
+
+    group: str
+    q: bytes
+    scene: bytes
+    goal_options: bytes
+
+    @classmethod
+    def of(
+        cls, state: Any, goal: Any, group: str, options: tuple[tuple[str, Any], ...]
+    ) -> MotionInputs:
+        return cls(
+            group,
+            np.ascontiguousarray(state.q, dtype=float).tobytes(),
+            repr(state.scene.collision_signature()).encode(),
+            pickle.dumps((goal, options), protocol=5),
+        )
+
+
+def job_identity(task_seed: int, stage_id: int, inputs: MotionInputs) -> tuple[bytes, int]:
     """The key of a job (equal for equal inputs of one stage in one run) and its seed (a
-    non-negative 63-bit integer): both from the task's seed, the stage id, the start joint
-    vector, the scene's collision signature, the goal, the group and the solver's options."""
+    non-negative 63-bit integer): both from the task's seed, the stage id and the call's
+    inputs (the start joint vector, the scene's collision signature, the goal, the group and
+    the solver's options)."""
     h = hashlib.blake2b(digest_size=16)
-    h.update(f"{task_seed}:{stage_id}:{group}:".encode())
-    h.update(np.ascontiguousarray(state.q, dtype=float).tobytes())
-    h.update(repr(state.scene.collision_signature()).encode())
-    h.update(pickle.dumps((goal, options), protocol=5))
+    h.update(f"{task_seed}:{stage_id}:{inputs.group}:".encode())
+    h.update(inputs.q)
+    h.update(inputs.scene)
+    h.update(inputs.goal_options)
     key = h.digest()
     return key, int.from_bytes(key[:8], "little") >> 1
 
@@ -95,21 +112,15 @@ class MotionReuse:
         self.kept = 0
 
     @staticmethod
-    def key(
-        path: str,
-        solver: Any,
-        state: Any,
-        goal: Any,
-        group: str,
-        options: tuple[tuple[str, Any], ...],
-    ) -> bytes:
-        """The key of a motion: the stage's path, the solver (its class and settings), the start
-        joint vector, the scene's collision signature, the goal, the group and the options."""
+    def key(path: str, solver: Any, inputs: MotionInputs) -> bytes:
+        """The key of a motion: the stage's path, the solver (its class and settings) and the
+        call's inputs."""
         h = hashlib.blake2b(digest_size=20)
-        h.update(f"{path}:{group}:".encode())
-        h.update(pickle.dumps((solver, goal, options), protocol=5))
-        h.update(np.ascontiguousarray(state.q, dtype=float).tobytes())
-        h.update(repr(state.scene.collision_signature()).encode())
+        h.update(f"{path}:{inputs.group}:".encode())
+        h.update(pickle.dumps(solver, protocol=5))
+        h.update(inputs.goal_options)
+        h.update(inputs.q)
+        h.update(inputs.scene)
         return h.digest()
 
     def get(self, key: bytes) -> Any:

@@ -1013,7 +1013,6 @@ def run_pipeline(
     rounds: list[dict[str, Any]] = []
     learned: list[str] = []
     reuse = MotionReuse()  # a plan sharing its first actions with a failed one reuses them
-    reused_before = 0
     spent = 0.0
     max_rounds = planning["feedback_rounds"] if symbolic is not None else 1
     while True:
@@ -1027,6 +1026,7 @@ def run_pipeline(
         if early and symbolic is not None and one_plan and len(rounds) + 1 < max_rounds:
             watch = RoundWatch(spec, symbolic, all_actions, learned, threshold=early)
             task.add_step_listener(watch)
+        reused_before = reuse.hits
         result = task.plan(
             solutions,
             timeout=max(timeout - spent, 0.0),
@@ -1034,7 +1034,6 @@ def run_pipeline(
             workers=plan_workers,
             reuse=reuse if symbolic is not None else None,
         )
-        hits = reuse.hits
         actions = _solved_branch(all_actions, result)
         spent += result.elapsed
         log.info(
@@ -1064,9 +1063,8 @@ def run_pipeline(
             "solutions": len(result.solutions),
             "planning_s": result.elapsed,
             "failures": sum(len(s.failures) for s in task.walk()),
-            "motions_reused": hits - reused_before,
+            "motions_reused": reuse.hits - reused_before,
         }
-        reused_before = hits
         if len(run.branches()) > 1:
             entry["alternatives"] = [[a.label for a in b] for b in run.branches()]
         if watch is not None and watch.finding is not None and not result:
