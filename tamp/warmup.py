@@ -137,9 +137,7 @@ def _exercise(robot) -> None:
         held_checker = checker_for(robot, held_scene)
         held_checker.is_valid(q0)
         held_checker.check_motion(q0, q1, continuous=True)
-        _read_only_calls(robot, checker, q0, q1)
-        held_checker.check_motion(_frozen(q0), _frozen(q1), continuous=True)
-        checker.is_valid_batch(_frozen(samples))
+        _read_only_calls(robot, checker, held_checker, q0, q1, samples)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -149,7 +147,9 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _read_only_calls(robot, checker, q0: np.ndarray, q1: np.ndarray) -> None:
+def _read_only_calls(
+    robot, checker, held_checker, q0: np.ndarray, q1: np.ndarray, samples: np.ndarray
+) -> None:
     """The checks again with read-only joint vectors, as the stages pass them (a RobotState's
     ``q`` is frozen). Without this the xArm's cold plan compiled ``classify_batch`` (32 s, the
     start state's check), ``motion_begin`` (21-58 s, the gripper's close: a frozen start and a
@@ -165,6 +165,8 @@ def _read_only_calls(robot, checker, q0: np.ndarray, q1: np.ndarray) -> None:
     # vector): each mix is a specialisation of its own
     checker.check_motion(r0, q1, ordered=True, name_pair=True)
     checker.check_motion(q0, r1, ordered=True, name_pair=True)
+    checker.is_valid_batch(_frozen(samples))
+    held_checker.check_motion(r0, r1, continuous=True)
     if robot.end_effectors:
         cartesian_relative(robot, checker, r0, direction=(0.0, 0.0, -1.0), distance=0.03)
 

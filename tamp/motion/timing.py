@@ -273,9 +273,9 @@ class _TimedSpline:
 
 def _toppra(
     path: np.ndarray, vmax: np.ndarray, amax: np.ndarray, refine: int = 1
-) -> tuple[_TimedSpline, Any] | None:
+) -> _TimedSpline | None:
     """The time-optimal timing (TOPP-RA, compiled: :mod:`tamp.motion.topp_kernels`) of the
-    clamped cubic spline through ``path`` in its joint-space arc length, and the spline; None
+    clamped cubic spline through ``path`` in its joint-space arc length (its ``spline``); None
     when the limits cannot be met on the grid. ``refine`` multiplies the grid's size."""
     from scipy.interpolate import CubicSpline
 
@@ -300,7 +300,7 @@ def _toppra(
     if not ok or not np.isfinite(x).all():
         log.debug("the reachability analysis found no profile on %d grid points", len(grid))
         return None
-    return _TimedSpline(spline, grid, x, u), spline
+    return _TimedSpline(spline, grid, x, u)
 
 
 def _fine_states(spline: Any) -> np.ndarray:
@@ -452,11 +452,10 @@ def time_parameterize(
             if deadline != math.inf and not _fits(candidate, checker, deadline):
                 message = "no time left for toppra; used trapezoidal segments"
                 break
-            made = _toppra(candidate, vmax, amax)
-            if made is None:
+            trajectory = _toppra(candidate, vmax, amax)
+            if trajectory is None:
                 message = "toppra failed; used trapezoidal segments"
                 break
-            trajectory, spline = made
             duration = trajectory.duration
             stopping = _stopping_duration(candidate, vmax, amax)
             if duration > SLOWER_THAN_STOPPING * stopping:
@@ -465,7 +464,7 @@ def time_parameterize(
                 if deadline == math.inf or _fits(candidate, None, deadline, refine=2):
                     refined = _toppra(candidate, vmax, amax, refine=2)
                 if refined is not None:
-                    trajectory, spline = refined
+                    trajectory = refined
                     duration = trajectory.duration
                 if duration > SLOWER_THAN_STOPPING * stopping:
                     message = (
@@ -480,7 +479,7 @@ def time_parameterize(
             traj = JointTrajectory(t, q, qd, qdd, names)
             if checker is None:
                 return done(traj, "toppra", c, densified, "toppra")
-            fine = _fine_states(spline)
+            fine = _fine_states(trajectory.spline)
             t_check = time.perf_counter()
             free = checker.check_path(fine, resolution=resolution)
             _Rates.update("check_per_state", time.perf_counter() - t_check, len(fine))
