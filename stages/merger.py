@@ -27,8 +27,8 @@ from stages.interface import InterfaceState
 from stages.parallel import ParallelContainer
 from stages.solution import INF, Solution, SubTrajectory
 from stages.stage import InitProblem, Stage
-from stages.trajectory import JointTrajectory, merge_trajectories
 from tamp.errors import InputError
+from tamp.motion.trajectory import JointTrajectory, merge_trajectories
 
 __all__ = ["Merger", "Validity"]
 

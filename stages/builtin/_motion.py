@@ -16,11 +16,12 @@ from stages.controller import Controller
 from stages.flags import Direction
 from stages.interface import InterfaceState
 from stages.solution import SubTrajectory
-from stages.solvers import Goal, Solver, SolverResult, reverse_trajectory
+from stages.solvers import Goal, Solver, SolverResult
 from stages.trajectory import Marker
 from tamp.core.robot_model import RobotModel
 from tamp.core.state import RobotState
 from tamp.errors import InputError
+from tamp.motion.trajectory import reverse_trajectory
 
 __all__ = ["MotionStage"]
 

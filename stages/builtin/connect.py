@@ -18,9 +18,10 @@ from stages.connector import Connector, default_compatibility
 from stages.controller import Controller
 from stages.interface import InterfaceState
 from stages.solution import SubTrajectory
-from stages.solvers import JointGoal, SamplingPlanner, Solver, concatenate_trajectories
+from stages.solvers import JointGoal, SamplingPlanner, Solver
 from tamp.core.robot_model import RobotModel
 from tamp.errors import InputError
+from tamp.motion.trajectory import concatenate_trajectories
 
 __all__ = ["Connect"]
 

@@ -16,10 +16,15 @@ linearly between the stored samples. Outside ``[0, duration]`` the first or last
 The JSON form (:meth:`JointTrajectory.to_dict`) uses the keys ``joint_names``, ``times``,
 ``positions``, ``velocities``, ``accelerations`` (the last two omitted when absent), the same keys
 as :class:`stages.trajectory.JointTrajectory`.
+
+The algebra of trajectories: :func:`reverse_trajectory` (run backwards), :func:`hold_trajectory`
+(stand still), :func:`concatenate_trajectories` (one after the other) and
+:func:`merge_trajectories` (at the same time, on disjoint joints).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -28,7 +33,13 @@ import numpy as np
 
 from tamp.errors import InputError
 
-__all__ = ["JointTrajectory"]
+__all__ = [
+    "JointTrajectory",
+    "concatenate_trajectories",
+    "hold_trajectory",
+    "merge_trajectories",
+    "reverse_trajectory",
+]
 
 
 def _frozen(value: Any, what: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
@@ -272,3 +283,144 @@ class JointTrajectory:
             f"JointTrajectory({self.num_samples} samples, {self.num_joints} joints, "
             f"{self.duration:.3f} s)"
         )
+
+
+# ---------------------------------------------------------------------------------- algebra
+
+
+def reverse_trajectory(traj: JointTrajectory) -> JointTrajectory:
+    """The same motion run backwards in time: positions reversed, velocities negated,
+    accelerations kept (a rest-to-rest trajectory stays within the same limits)."""
+    T = traj.duration
+    times = (T - traj.times[::-1]).copy()
+    times[0] = 0.0
+    return JointTrajectory(
+        times=times,
+        positions=traj.positions[::-1],
+        velocities=None if traj.velocities is None else -traj.velocities[::-1],
+        accelerations=None if traj.accelerations is None else traj.accelerations[::-1],
+        joint_names=traj.joint_names,
+    )
+
+
+def hold_trajectory(
+    joint_names: Sequence[str], positions: np.ndarray, duration: float
+) -> JointTrajectory:
+    """Standing still at ``positions`` (n,) for ``duration`` s (two samples, at rest)."""
+    if not isinstance(duration, int | float) or not math.isfinite(duration) or duration <= 0:
+        raise InputError(f"hold duration must be a positive time in seconds, got {duration!r}")
+    duration = float(duration)
+    p = np.asarray(positions, dtype=float).reshape(1, -1)
+    P = np.repeat(p, 2, axis=0)
+    return JointTrajectory(
+        times=np.array([0.0, duration]),
+        positions=P,
+        velocities=np.zeros_like(P),
+        accelerations=np.zeros_like(P),
+        joint_names=tuple(joint_names),
+    )
+
+
+def concatenate_trajectories(
+    trajectories: Sequence[JointTrajectory], full_names: Sequence[str], start: np.ndarray
+) -> JointTrajectory:
+    """One trajectory that runs ``trajectories`` one after the other.
+
+    Its joints are the union of theirs (in ``full_names`` order, e.g. the robot's joint names);
+    a joint a trajectory does not move keeps the value it had (from ``start``, the full joint
+    vector at the beginning, and the trajectories before). The first sample of each later
+    trajectory, which repeats where the previous one ended, is dropped; velocities and
+    accelerations are kept when every part has them (zero for joints a part holds).
+    """
+    if not trajectories:
+        raise InputError("concatenate_trajectories needs at least one trajectory")
+    full_names = tuple(full_names)
+    index = {n: i for i, n in enumerate(full_names)}
+    used = sorted({index[n] for t in trajectories for n in t.joint_names})
+    names = tuple(full_names[i] for i in used)
+    col = {full_names[i]: k for k, i in enumerate(used)}
+    current = np.asarray(start, dtype=float)[used].copy()
+    timed_all = all(t.velocities is not None and t.accelerations is not None for t in trajectories)
+    times: list[np.ndarray] = []
+    pos: list[np.ndarray] = []
+    vel: list[np.ndarray] = []
+    acc: list[np.ndarray] = []
+    t0 = 0.0
+    for k, traj in enumerate(trajectories):
+        cols = [col[n] for n in traj.joint_names]
+        P = np.repeat(current[None, :], traj.num_samples, axis=0)
+        P[:, cols] = traj.positions
+        V = np.zeros_like(P)
+        A = np.zeros_like(P)
+        if timed_all:
+            V[:, cols] = traj.velocities  # type: ignore[index]
+            A[:, cols] = traj.accelerations  # type: ignore[index]
+        first = 0 if k == 0 else 1
+        times.append(t0 + traj.times[first:])
+        pos.append(P[first:])
+        vel.append(V[first:])
+        acc.append(A[first:])
+        t0 += traj.duration
+        current = P[-1].copy()
+    T = np.concatenate(times)
+    keep = np.concatenate([[True], np.diff(T) > 1e-12])  # zero-length parts add no sample
+    return JointTrajectory(
+        times=T[keep],
+        positions=np.concatenate(pos)[keep],
+        velocities=np.concatenate(vel)[keep] if timed_all else None,
+        accelerations=np.concatenate(acc)[keep] if timed_all else None,
+        joint_names=names,
+    )
+
+
+def merge_trajectories(trajectories: Sequence[JointTrajectory]) -> JointTrajectory:
+    """One trajectory that runs the given ones at the same time.
+
+    The joints are the union of the joint names (in order of appearance), which must be
+    disjoint; the time grid is the union of all time stamps (each trajectory's time counts from
+    the common start). Positions are linearly interpolated onto the grid, and a trajectory that
+    has finished (or not yet begun) holds its last (first) position. Velocities and
+    accelerations are kept only when every trajectory has them: interpolated inside a
+    trajectory's time span and zero outside it.
+
+    Raises InputError for overlapping joints or an empty list.
+    """
+    if not trajectories:
+        raise InputError("merge_trajectories needs at least one trajectory")
+    seen: dict[str, int] = {}
+    overlap: list[str] = []
+    for k, traj in enumerate(trajectories):
+        for name in traj.joint_names:
+            if name in seen and name not in overlap:
+                overlap.append(name)
+            seen.setdefault(name, k)
+    if overlap:
+        raise InputError(f"cannot merge trajectories: overlapping joints {', '.join(overlap)}")
+    if len(trajectories) == 1:
+        return trajectories[0]
+    grid = np.unique(np.concatenate([t.times for t in trajectories]))
+    with_vel = all(t.velocities is not None for t in trajectories)
+    with_acc = all(t.accelerations is not None for t in trajectories)
+    names: list[str] = []
+    pos: list[np.ndarray] = []
+    vel: list[np.ndarray] = []
+    acc: list[np.ndarray] = []
+    for traj in trajectories:
+        inside = (grid >= traj.times[0]) & (grid <= traj.times[-1])
+        for j, name in enumerate(traj.joint_names):
+            names.append(name)
+            pos.append(np.interp(grid, traj.times, traj.positions[:, j]))
+            if with_vel and traj.velocities is not None:
+                vel.append(
+                    np.where(inside, np.interp(grid, traj.times, traj.velocities[:, j]), 0.0)
+                )
+            if with_acc and traj.accelerations is not None:
+                a = np.interp(grid, traj.times, traj.accelerations[:, j])
+                acc.append(np.where(inside, a, 0.0))
+    return JointTrajectory(
+        times=grid,
+        positions=np.column_stack(pos),
+        velocities=np.column_stack(vel) if with_vel else None,
+        accelerations=np.column_stack(acc) if with_acc else None,
+        joint_names=tuple(names),
+    )
