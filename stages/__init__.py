@@ -30,6 +30,7 @@ from stages.merger import Merger as Merger
 from stages.parallel import Alternatives as Alternatives
 from stages.parallel import ParallelContainer as ParallelContainer
 from stages.properties import Source as Source
+from stages.run_context import RunContext as RunContext
 from stages.solution import Solution as Solution
 from stages.solution import SolutionSequence as SolutionSequence
 from stages.solution import SubTrajectory as SubTrajectory
@@ -37,11 +38,11 @@ from stages.solution import WrappedSolution as WrappedSolution
 from stages.stage import InitProblem as InitProblem
 from stages.stage import Stage as Stage
 from stages.stage import StageTreeError as StageTreeError
-from stages.stage import StopReason as StopReason
+from stages.stage import TaskStatus as TaskStatus
 from stages.stage_jobs import JobStats as JobStats
 from stages.stage_jobs import MotionReuse as MotionReuse
-from stages.task import PlanResult as PlanResult
 from stages.task import Task as Task
+from stages.task import TaskResult as TaskResult
 from stages.trajectory import JointTrajectory as JointTrajectory
 from stages.trajectory import Marker as Marker
 from stages.trajectory import SceneChange as SceneChange
@@ -76,10 +77,10 @@ __all__ = [
     "ParallelContainer",
     "PassThrough",
     "PathLength",
-    "PlanResult",
     "PredicateFilter",
     "Priority",
     "Propagator",
+    "RunContext",
     "SceneChange",
     "SerialContainer",
     "Solution",
@@ -88,9 +89,10 @@ __all__ = [
     "Stage",
     "StageTreeError",
     "Status",
-    "StopReason",
     "SubTrajectory",
     "Task",
+    "TaskResult",
+    "TaskStatus",
     "TrajectoryCostTerm",
     "TrajectoryDuration",
     "WrappedSolution",

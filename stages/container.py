@@ -56,7 +56,7 @@ from stages.interface import (
 )
 from stages.properties import Source
 from stages.solution import Solution, SolutionSequence
-from stages.stage import InitProblem, Stage, StopReason, _StopPlanning
+from stages.stage import InitProblem, Stage, TaskStatus, _StopPlanning
 from tamp.errors import InputError, InternalError
 
 __all__ = ["ContainerBase", "SerialContainer"]
@@ -248,11 +248,11 @@ class ContainerBase(Stage):
         task = self._task
         if task is None:
             raise InternalError(f"stage {self.path!r} computes outside a task")
-        if task._preempt_requested:
-            raise _StopPlanning(StopReason.PREEMPTED)
+        if task.run.preempt_requested:
+            raise _StopPlanning(TaskStatus.PREEMPTED)
         t0 = perf_counter()
-        if t0 >= task._deadline:
-            raise _StopPlanning(StopReason.TIMEOUT)
+        if t0 >= task.run.deadline:
+            raise _StopPlanning(TaskStatus.TIMEOUT)
         self._call_start = t0
         self._call_deadline = INF if self._timeout is None else t0 + self._timeout
         try:

@@ -257,7 +257,8 @@ def solution_document(
     solutions += [_solution(s, tables) for s in failures]
 
     if seed is None:
-        seed = getattr(task, "_seed", None)  # what the last plan() was given
+        run = getattr(task, "run", None)
+        seed = None if run is None else run.seed  # what the last plan() was given
     explanation = None
     if result is not None and getattr(result, "explanation", None) is not None:
         explanation = str(result.explanation)

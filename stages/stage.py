@@ -44,13 +44,14 @@ from stages.interface import (
     InterfaceState,
 )
 from stages.properties import PropertyMap
+from stages.run_context import RunContext
 from stages.solution import Solution, SubTrajectory
 from stages.stage_jobs import MotionInputs, job_identity
 from stages.step_costs import WINDOW, step_costs
 from stages.worker_pool import MotionJob, run_motion_job
 from tamp.errors import InputError, InternalError
 
-__all__ = ["InitProblem", "Stage", "StageTreeError", "StopReason"]
+__all__ = ["InitProblem", "Stage", "StageTreeError", "TaskStatus"]
 
 logger = logging.getLogger(__name__)
 
@@ -76,8 +77,10 @@ def _learn_step_costs(stages: Iterable[Stage]) -> None:
             step_costs.learn(stage._cost_kind, stage._durations)
 
 
-class StopReason(enum.Enum):
-    """Why planning stopped."""
+class TaskStatus(enum.Enum):
+    """How a task's planning ended (why :meth:`Task.plan` stopped): enough solutions, the
+    time ran out, nothing is left to compute, or it was preempted. The motion solvers have
+    their own vocabulary, :class:`tamp.motion.status.MotionStatus`."""
 
     ENOUGH_SOLUTIONS = "enough_solutions"
     TIMEOUT = "timeout"
@@ -88,7 +91,7 @@ class StopReason(enum.Enum):
 class _StopPlanning(Exception):  # noqa: N818 -- control flow, not an error
     """Raised inside a step to unwind to Task.plan when a stop condition holds."""
 
-    def __init__(self, reason: StopReason) -> None:
+    def __init__(self, reason: TaskStatus) -> None:
         super().__init__(reason.value)
         self.reason = reason
 
@@ -139,9 +142,8 @@ class _Parent(Protocol):
 class _TaskLike(Protocol):
     """What a stage needs of the task it belongs to (see stages.task.Task)."""
 
-    _preempt_requested: bool
-    _deadline: float
-    _seed: int
+    #: the run's seed, deadline and preemption (stages.run_context.RunContext)
+    run: RunContext
     #: the run's worker pool side (stages.stage_jobs.StageJobs), None without workers
     _jobs: Any
     #: every solution and failure of the run, in order of creation (``id`` = position + 1)
@@ -389,11 +391,19 @@ class Stage:
 
     # ------------------------------------------------------------------ time and randomness
     @property
+    def run(self) -> RunContext:
+        """The planning run this stage computes in: its task's
+        :class:`~stages.run_context.RunContext` (seed, deadline, preemption); a stage outside
+        a task sees an empty one."""
+        task = self._task
+        return RunContext() if task is None else task.run
+
+    @property
     def rng(self) -> np.random.Generator:
         """This stage's random generator, seeded from the task's seed and the stage id, so a run
         is reproducible and one stage's draws do not shift another's."""
         if self._rng is None:
-            seed = 0 if self._task is None else self._task._seed
+            seed = 0 if self._task is None else self._task.run.seed
             self._rng = np.random.default_rng([seed, max(self.id, 0)])
         return self._rng
 
@@ -404,10 +414,11 @@ class Stage:
         task = self._task
         if task is None:
             return INF
-        if task._preempt_requested:
+        run = task.run
+        if run.preempt_requested:
             return 0.0
         now = perf_counter()
-        left = task._deadline - now
+        left = run.deadline - now
         s: Stage | None = self
         while s is not None:
             left = min(left, s._call_deadline - now)
@@ -433,7 +444,7 @@ class Stage:
         task = self._task
         opts = tuple(sorted(options.items()))
         inputs = MotionInputs.of(state, goal, group, opts)
-        key, seed = job_identity(0 if task is None else task._seed, self.id, inputs)
+        key, seed = job_identity(0 if task is None else task.run.seed, self.id, inputs)
         source = getattr(robot.config, "source", None)
         job = MotionJob(
             "" if source is None else str(source),
@@ -547,12 +558,13 @@ class Stage:
         task = self._task
         if task is None:
             raise InternalError(f"stage {self.path!r} computes outside a task")
-        if task._preempt_requested:
-            raise _StopPlanning(StopReason.PREEMPTED)
+        run = task.run
+        if run.preempt_requested:
+            raise _StopPlanning(TaskStatus.PREEMPTED)
         t0 = perf_counter()
-        deadline = task._deadline
+        deadline = run.deadline
         if deadline != INF and (t0 >= deadline or t0 + typical_step_cost(self) > deadline):
-            raise _StopPlanning(StopReason.TIMEOUT)
+            raise _StopPlanning(TaskStatus.TIMEOUT)
         self._call_start = t0
         self._call_deadline = INF if self._timeout is None else t0 + self._timeout
         try:
@@ -572,7 +584,7 @@ class Stage:
                 natural = dt < _NATURAL * limit
             self.compute_time += dt
             self.runs += 1
-            if natural and not task._preempt_requested:
+            if natural and not run.preempt_requested:
                 self._durations.append(dt)
 
     # ------------------------------------------------------------------ framework: solutions

@@ -252,9 +252,10 @@ class StageJobs:
     @staticmethod
     def _failed(job: MotionJob, why: str) -> Any:
         from stages.solvers import SolverResult
+        from tamp.motion.status import MotionStatus
 
         q = np.asarray(job.q, dtype=float)[None, :]
-        return SolverResult(False, None, q, f"worker error: {why}")
+        return SolverResult(False, None, q, f"worker error: {why}", status=MotionStatus.ERROR)
 
     def close(self) -> JobStats:
         """End of the run: forget its jobs (workers still running one finish it; its outcome

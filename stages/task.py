@@ -25,12 +25,13 @@ from stages.explain import FailureExplanation, explain_failure
 from stages.flags import GENERATE
 from stages.interface import Interface
 from stages.introspection import default_state_encoder, task_to_dict
+from stages.run_context import RunContext
 from stages.solution import Solution
 from stages.stage import (
     InitProblem,
     Stage,
     StageTreeError,
-    StopReason,
+    TaskStatus,
     _learn_step_costs,
     _StopPlanning,
 )
@@ -38,7 +39,7 @@ from stages.stage_jobs import JobStats, MotionReuse, StageJobs
 from tamp.core.gc_pause import pause_gc as _pause_gc
 from tamp.errors import InputError
 
-__all__ = ["PlanResult", "StopReason", "Task"]
+__all__ = ["Task", "TaskResult", "TaskStatus"]
 
 logger = logging.getLogger(__name__)
 
@@ -52,10 +53,11 @@ class _NoPause:
 
 
 @dataclass(frozen=True)
-class PlanResult:
-    """The outcome of :meth:`Task.plan`: truthy when at least one solution was found."""
+class TaskResult:
+    """The outcome of :meth:`Task.plan`: truthy when at least one solution was found.
+    ``reason``: why planning stopped."""
 
-    reason: StopReason
+    reason: TaskStatus
     #: the task's solutions, cheapest first
     solutions: tuple[Solution, ...]
     #: number of steps (compute passes over the tree)
@@ -95,9 +97,7 @@ class Task(SerialContainer):
         super().__init__(name, **options)
         for s in stages:
             self.add(s)
-        self._preempt_requested = False
-        self._deadline = math.inf
-        self._seed = 0
+        self._run = RunContext()
         #: the run's jobs in worker processes (plan(workers > 1)), else None
         self._jobs: StageJobs | None = None
         #: motions kept across runs (plan(reuse=...)), else None
@@ -106,9 +106,15 @@ class Task(SerialContainer):
         self._all: list[Solution] = []
         self._task_callbacks: list[Callable[[Solution], None]] = []
         self._step_callbacks: list[Callable[[Task], None]] = []
-        self._last: PlanResult | None = None
+        self._last: TaskResult | None = None
 
     # ------------------------------------------------------------------ public
+    @property
+    def run(self) -> RunContext:
+        """The planning run's seed, deadline and preemption, as the stages read them (see
+        :mod:`stages.run_context`)."""
+        return self._run
+
     @property
     def all_solutions(self) -> Sequence[Solution]:
         """Every solution and failure of every stage in the last run, in order of creation
@@ -116,7 +122,7 @@ class Task(SerialContainer):
         return tuple(self._all)
 
     @property
-    def last_result(self) -> PlanResult | None:
+    def last_result(self) -> TaskResult | None:
         """The result of the last :meth:`plan`, or None."""
         return self._last
 
@@ -131,11 +137,11 @@ class Task(SerialContainer):
     def preempt(self) -> None:
         """Ask a running (or the next) :meth:`plan` to stop; safe to call from another thread.
         The request is cleared when that plan returns."""
-        self._preempt_requested = True
+        self.run.request_preempt()
 
     def check(self) -> None:
         """Reset and check the whole stage tree; raises StageTreeError listing every problem."""
-        self._prepare(self._seed)
+        self._prepare(self.run.seed)
 
     def plan(
         self,
@@ -146,7 +152,7 @@ class Task(SerialContainer):
         pause_gc: bool = True,
         workers: int = 1,
         reuse: MotionReuse | None = None,
-    ) -> PlanResult:
+    ) -> TaskResult:
         """Plan from scratch.
 
         ``max_solutions``: stop after this many task solutions (None: search until exhausted);
@@ -189,7 +195,7 @@ class Task(SerialContainer):
 
     def _plan(
         self, max_solutions: int | None, timeout: float | None, seed: int, workers: int
-    ) -> PlanResult:
+    ) -> TaskResult:
         steps = 0
         t0 = perf_counter()
         jobs: JobStats | None = None
@@ -198,19 +204,19 @@ class Task(SerialContainer):
             if workers > 1:  # setup, before the clock: the pool and its robots
                 self._jobs = self._start_jobs(workers)
             t0 = perf_counter()
-            self._deadline = math.inf if timeout is None else t0 + float(timeout)
+            self.run.deadline = math.inf if timeout is None else t0 + float(timeout)
             while True:
                 if max_solutions is not None and len(self._solutions) >= max_solutions:
-                    reason = StopReason.ENOUGH_SOLUTIONS
+                    reason = TaskStatus.ENOUGH_SOLUTIONS
                     break
                 if not self._can_compute():
-                    reason = StopReason.EXHAUSTED
+                    reason = TaskStatus.EXHAUSTED
                     break
-                if self._preempt_requested:
-                    reason = StopReason.PREEMPTED
+                if self.run.preempt_requested:
+                    reason = TaskStatus.PREEMPTED
                     break
-                if perf_counter() >= self._deadline:
-                    reason = StopReason.TIMEOUT
+                if perf_counter() >= self.run.deadline:
+                    reason = TaskStatus.TIMEOUT
                     break
                 if self._jobs is not None:
                     self._jobs.prefetch()  # idle workers start on the best waiting jobs
@@ -223,15 +229,14 @@ class Task(SerialContainer):
                 for cb in self._step_callbacks:
                     cb(self)
         finally:
-            self._preempt_requested = False
-            self._deadline = math.inf
+            self.run.end()
             if self._jobs is not None:
                 jobs = self._jobs.close()
                 self._jobs = None
             _learn_step_costs(s for s in self.walk() if s._leaf)
         elapsed = perf_counter() - t0
         explanation = None if self.solutions else self.explain_failure()
-        self._last = PlanResult(reason, tuple(self.solutions), steps, elapsed, explanation, jobs)
+        self._last = TaskResult(reason, tuple(self.solutions), steps, elapsed, explanation, jobs)
         if jobs is not None:
             logger.info("task %r: jobs in %d workers: %s", self.name, workers, jobs.to_dict())
         if explanation is not None:
@@ -284,7 +289,7 @@ class Task(SerialContainer):
 
     def _prepare(self, seed: int) -> None:
         self.reset()
-        self._seed = seed
+        self.run.seed = seed
         self._all = []
         self._last = None
         problems: list[InitProblem] = []

@@ -17,6 +17,7 @@ from tamp.core.kinematics import solve_ik
 from tamp.core.robot_model import RobotModel
 from tamp.core.state import RobotState
 from tamp.errors import InputError
+from tamp.motion.status import MotionStatus
 from tamp.motion.trajectory import JointTrajectory
 
 __all__ = [
@@ -44,13 +45,18 @@ MIN_BUDGET = 0.001
 class SolverResult:
     """What a solver returns; truthy when the motion succeeded.
 
+    ``status``: how the request ended, in the motion solvers' one vocabulary
+    (:class:`~tamp.motion.status.MotionStatus`: the planner's own status, the local motion's
+    stop, or ``IK_FAILURE`` / ``INVALID_GOAL`` for a pose goal without a usable IK solution).
+    ``success`` is what the stage asked for: a Cartesian move that stops at a collision after
+    the part it needs succeeds with status ``COLLISION``.
     ``trajectory``: the timed motion of the group's joints (None when nothing moved at all,
     e.g. an IK failure). On a failure it holds the part that was achieved, if any.
     ``path`` (M, nq): the full joint vectors it was timed from (at least the start).
     ``end_q``: the last full joint vector reached. ``fraction`` in [0, 1]: the part of the
     requested motion achieved. ``message``: what happened, for people (the failure's comment);
     ``pair``: the colliding bodies' names when a collision stopped it. ``stats``: figures such
-    as planning time (s), lengths (rad) and the planner's status.
+    as planning time (s) and lengths (rad).
     """
 
     success: bool
@@ -60,6 +66,7 @@ class SolverResult:
     pair: tuple[str, str] | None = None
     fraction: float = 1.0
     stats: Mapping[str, Any] = field(default_factory=dict)
+    status: MotionStatus = field(kw_only=True)
 
     def __bool__(self) -> bool:
         return self.success
@@ -167,9 +174,10 @@ def ik_goals(
     max_solutions: int,
     min_distance: float,
     time_limit: float,
-) -> tuple[list[np.ndarray], str, tuple[str, str] | None]:
+) -> tuple[list[np.ndarray], str, tuple[str, str] | None, MotionStatus]:
     """Collision-free IK solutions of a pose goal (the start's seed first), or a reason with
-    the colliding pair: ``(solutions, message, pair)``."""
+    the colliding pair: ``(solutions, message, pair, status)``; the status is ``SUCCESS``,
+    ``IK_FAILURE`` (no solution) or ``INVALID_GOAL`` (every solution collides)."""
     ik = solve_ik(
         robot,
         goal.frame,
@@ -183,9 +191,9 @@ def ik_goals(
         time_limit=time_limit,
     )
     if ik:
-        return [s.q for s in ik.solutions], "", None
+        return [s.q for s in ik.solutions], "", None, MotionStatus.SUCCESS
     if "collision" not in ik.reason:
-        return [], f"IK: {ik.reason}", None
+        return [], f"IK: {ik.reason}", None, MotionStatus.IK_FAILURE
     # every solution collided: find them again without the checker to name the pairs
     free = solve_ik(
         robot,
@@ -205,7 +213,12 @@ def ik_goals(
             pairs.append(pair)
     named = ", ".join(pair_text(p) for p in pairs) or "unknown pairs"
     n = len(free.solutions) or "the"
-    return [], f"IK: all {n} solution(s) in collision: {named}", (pairs[0] if pairs else None)
+    return (
+        [],
+        f"IK: all {n} solution(s) in collision: {named}",
+        pairs[0] if pairs else None,
+        MotionStatus.INVALID_GOAL,
+    )
 
 
 class Solver:
@@ -250,6 +263,7 @@ class Solver:
         group: str,
         *,
         success: bool,
+        status: MotionStatus,
         message: str,
         pair: tuple[str, str] | None = None,
         fraction: float = 1.0,
@@ -272,7 +286,14 @@ class Solver:
                 deadline=deadline,
             )
         return SolverResult(
-            success, trajectory, path, message, pair, float(fraction), dict(stats or {})
+            success,
+            trajectory,
+            path,
+            message,
+            pair,
+            float(fraction),
+            dict(stats or {}),
+            status=status,
         )
 
 

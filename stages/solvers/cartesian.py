@@ -24,6 +24,7 @@ from tamp.core.collision import CollisionChecker
 from tamp.core.kinematics import frame_pose
 from tamp.core.state import RobotState
 from tamp.errors import InputError
+from tamp.motion.status import MotionStatus
 
 __all__ = ["CartesianPlanner"]
 
@@ -140,6 +141,7 @@ class CartesianPlanner(Solver):
                     f"(tolerance {self.joint_tolerance:g})",
                     None,
                     result.fraction,
+                    status=MotionStatus.APPROXIMATE,
                 )
         return result
 
@@ -151,6 +153,7 @@ class CartesianPlanner(Solver):
             motion.path,
             group,
             success=bool(motion.success),
+            status=motion.status,
             message=message,
             pair=motion.pair,
             fraction=motion.fraction,
@@ -180,6 +183,7 @@ class CartesianPlanner(Solver):
                     np.vstack(parts),
                     group,
                     success=False,
+                    status=MotionStatus.TIMEOUT,
                     message=f"out of time after waypoint {k} of {n}",
                     fraction=k / n,
                     deadline=deadline,
@@ -198,6 +202,7 @@ class CartesianPlanner(Solver):
                     path,
                     group,
                     success=fraction >= need,
+                    status=motion.status,
                     message=f"waypoint {k + 1} of {n}: {motion.message}",
                     pair=motion.pair,
                     fraction=fraction,
@@ -209,6 +214,7 @@ class CartesianPlanner(Solver):
             np.vstack(parts),
             group,
             success=True,
+            status=MotionStatus.SUCCESS,
             message="completed",
             deadline=deadline,
         )

@@ -74,7 +74,7 @@ class JointInterpolationPlanner(Solver):
         q0 = start_q(robot, start)
         deadline = time.perf_counter() + solver_budget(budget)
         if isinstance(goal, PoseGoal):
-            goals, message, pair = ik_goals(
+            goals, message, pair, status = ik_goals(
                 robot,
                 goal,
                 q0,
@@ -86,7 +86,7 @@ class JointInterpolationPlanner(Solver):
                 time_limit=solver_budget(budget),
             )
             if not goals:
-                return SolverResult(False, None, q0[None, :], message, pair, 0.0)
+                return SolverResult(False, None, q0[None, :], message, pair, 0.0, status=status)
             q1 = goals[0]
         else:
             assert isinstance(goal, JointGoal)
@@ -100,6 +100,7 @@ class JointInterpolationPlanner(Solver):
             motion.path,
             group,
             success=bool(motion.success),
+            status=motion.status,
             message=motion.message,
             pair=motion.pair,
             fraction=motion.fraction,

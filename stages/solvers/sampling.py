@@ -26,6 +26,7 @@ from tamp.core.collision import CollisionChecker
 from tamp.core.robot_model import RobotModel
 from tamp.core.state import RobotState
 from tamp.errors import InputError
+from tamp.motion.status import MotionStatus
 
 __all__ = ["SamplingPlanner"]
 
@@ -102,7 +103,7 @@ class SamplingPlanner(Solver):
         budget: float,
         rng: np.random.Generator,
     ) -> SolverResult:
-        from tamp.motion.planning import PlanningProblem, PlanStatus
+        from tamp.motion.planning import PlanningProblem
         from tamp.motion.planning import plan as plan_motion
 
         if not self.supports(goal):
@@ -112,7 +113,7 @@ class SamplingPlanner(Solver):
         budget = min(solver_budget(budget), self.time_limit)
         deadline = time.perf_counter() + budget  # for the whole call: IK, planning and timing
         if isinstance(goal, PoseGoal):
-            goals, message, pair = ik_goals(
+            goals, message, pair, status = ik_goals(
                 robot,
                 goal,
                 q0,
@@ -124,7 +125,7 @@ class SamplingPlanner(Solver):
                 time_limit=max(0.3 * budget, MIN_BUDGET),
             )
             if not goals:
-                return SolverResult(False, None, q0[None, :], message, pair, 0.0)
+                return SolverResult(False, None, q0[None, :], message, pair, 0.0, status=status)
         else:
             assert isinstance(goal, JointGoal)
             goals = [goal_q(robot, goal, q0, group)]
@@ -145,7 +146,6 @@ class SamplingPlanner(Solver):
         )
         result = plan_motion(problem)
         stats: dict[str, Any] = {
-            "status": result.status.value,
             "planning_time": result.stats.planning_time,
             "simplify_time": result.stats.simplify_time,
             "length_before": result.stats.length_before,
@@ -154,13 +154,20 @@ class SamplingPlanner(Solver):
         }
         if not result or result.path is None:
             pair = None
-            if result.status is PlanStatus.INVALID_START:
+            if result.status is MotionStatus.INVALID_START:
                 pair = checker.first_colliding_pair(q0)
-            elif result.status is PlanStatus.INVALID_GOAL:
+            elif result.status is MotionStatus.INVALID_GOAL:
                 pair = checker.first_colliding_pair(goals[0])
             why = result.message or result.status.value
             return SolverResult(
-                False, None, q0[None, :], f"{self.planner}: {why}", pair, 0.0, stats
+                False,
+                None,
+                q0[None, :],
+                f"{self.planner}: {why}",
+                pair,
+                0.0,
+                stats,
+                status=result.status,
             )
         path = result.path
         if self.trajopt and len(path) > 2:
@@ -180,6 +187,7 @@ class SamplingPlanner(Solver):
             path,
             group,
             success=True,
+            status=result.status,
             message=message,
             stats=stats,
             deadline=deadline,

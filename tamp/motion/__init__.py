@@ -3,7 +3,7 @@ trajectory optimisation, time parameterisation and cost terms.
 
 The names below load their module on first use (``import tamp.motion`` stays cheap):
 
-- planning: :func:`plan`, :class:`PlanningProblem`, :class:`PlanResult`, :class:`PlanStatus`,
+- planning: :func:`plan`, :class:`PlanningProblem`, :class:`PlanResult`, :class:`MotionStatus`,
   :data:`PLANNERS`, :class:`Roadmap` (multi-query PRM);
 - local solvers: :func:`cartesian_path`, :func:`cartesian_relative`, :func:`interpolate`,
   :func:`gripper_motion`;
@@ -23,7 +23,7 @@ _EXPORTS = {
     "PlanResult": "tamp.motion.planning",
     "PlanStats": "tamp.motion.planning",
     "PLANNERS": "tamp.motion.planning",
-    "PlanStatus": "tamp.motion.group_space",
+    "MotionStatus": "tamp.motion.status",
     "Roadmap": "tamp.motion.roadmap",
     "cartesian_path": "tamp.motion.cartesian",
     "cartesian_relative": "tamp.motion.cartesian",

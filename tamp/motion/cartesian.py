@@ -19,7 +19,7 @@ with the geometric Jacobian of the kinematic tree. A step stops the path when it
   checked so that no robot point moves more than ``resolution`` metres between checked states.
 
 The result (:class:`~tamp.motion.interpolation.MotionResult`) holds the joint path up to the
-last good step, the fraction of the line achieved, and the reason; it succeeds when the
+last good step, the fraction of the line achieved, and the status; it succeeds when the
 fraction is at least ``min_fraction``. Bad input (a zero-length direction, a non-positive step,
 a frame that no joint of the group moves) raises :class:`~tamp.errors.InputError`.
 """
@@ -40,7 +40,8 @@ from tamp.core.kinematics import frame_pose
 from tamp.core.robot_model import RobotModel
 from tamp.core.transforms import as_pose
 from tamp.errors import InputError
-from tamp.motion.interpolation import MotionResult, StopReason
+from tamp.motion.interpolation import MotionResult
+from tamp.motion.status import MotionStatus
 
 __all__ = ["cartesian_path", "cartesian_relative", "slerp_poses"]
 
@@ -301,7 +302,7 @@ def cartesian_path(
         return MotionResult(
             q0[None, :].copy(),
             0.0,
-            StopReason.JOINT_LIMIT,
+            MotionStatus.JOINT_LIMIT,
             min_fraction <= 0.0,
             f"start: {checker.limit_violation(q0) or f'joint {name} is outside its limits'}",
             joint=name,
@@ -312,14 +313,14 @@ def cartesian_path(
         return MotionResult(
             q0[None, :].copy(),
             0.0,
-            StopReason.START_IN_COLLISION,
+            MotionStatus.INVALID_START,
             min_fraction <= 0.0,
             f"start state in collision: {pair[0]} - {pair[1]}" if pair else "start in collision",
             pair=pair,
             collision_checks=1,
         )
     if distance < 1e-12 and angle < 1e-12:
-        return MotionResult(q0[None, :].copy(), 1.0, StopReason.COMPLETED, True, "completed")
+        return MotionResult(q0[None, :].copy(), 1.0, MotionStatus.SUCCESS, True, "completed")
 
     s = np.arange(1, steps + 1) / steps
     targets = slerp_poses(X_start, X_goal, s)
@@ -349,7 +350,7 @@ def cartesian_path(
             return MotionResult(
                 path[: k + 1].copy(),
                 fraction,
-                StopReason.COLLISION,
+                MotionStatus.COLLISION,
                 fraction >= min_fraction,
                 f"collision {where} after {fraction * distance:.4f} m of {distance:.4f} m "
                 f"({100 * fraction:.0f}%)",
@@ -359,20 +360,20 @@ def cartesian_path(
     fraction = reached / steps
     if code == _OK:
         return MotionResult(
-            path, 1.0, StopReason.COMPLETED, True, "completed", collision_checks=checks
+            path, 1.0, MotionStatus.SUCCESS, True, "completed", collision_checks=checks
         )
     name = robot.joint_names[bad_joint] if bad_joint >= 0 else None
     if code == _IK_FAILURE:
-        reason = StopReason.IK_FAILURE
+        reason = MotionStatus.IK_FAILURE
         message = (
             f"no joint vector puts {frame} on the line after {100 * fraction:.0f}% "
             f"(out of reach or singular)"
         )
     elif code == _JOINT_LIMIT:
-        reason = StopReason.JOINT_LIMIT
+        reason = MotionStatus.JOINT_LIMIT
         message = f"joint {name} would leave its limits after {100 * fraction:.0f}%"
     else:
-        reason = StopReason.JOINT_JUMP
+        reason = MotionStatus.JOINT_JUMP
         message = (
             f"joint {name} would jump by more than {max_joint_jump} after {100 * fraction:.0f}%"
         )

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from tamp.errors import InputError
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
+from tamp.motion.group_space import BackendResult, GroupSpace, MotionStatus
 
 __all__ = ["EST_OPTIONS", "solve_biest", "solve_est"]
 
@@ -198,9 +198,9 @@ def solve_est(
             best = min(best, float(dist[g]))
             if (dist[g] <= d or rng.uniform() < bias) and space.motion_free(y, goals[g]):
                 path = [*tree.branch(new), goals[g].copy()]
-                return BackendResult(PlanStatus.EXACT, path, tree.n)
+                return BackendResult(MotionStatus.SUCCESS, path, tree.n)
     return BackendResult(
-        PlanStatus.TIMEOUT,
+        MotionStatus.TIMEOUT,
         None,
         tree.n,
         f"est found no path in {time_limit:g} s ({tree.n} nodes; closest to a goal {best:.3g})",
@@ -240,9 +240,9 @@ def solve_biest(
                 continue
             a, b = (grow.branch(new), other.branch(near))
             path = a + b[::-1] if grow is trees[0] else b + a[::-1]
-            return BackendResult(PlanStatus.EXACT, path, trees[0].n + trees[1].n)
+            return BackendResult(MotionStatus.SUCCESS, path, trees[0].n + trees[1].n)
     return BackendResult(
-        PlanStatus.TIMEOUT,
+        MotionStatus.TIMEOUT,
         None,
         trees[0].n + trees[1].n,
         f"biest found no path in {time_limit:g} s ({trees[0].n} + {trees[1].n} nodes)",

@@ -1,4 +1,5 @@
-"""The pieces every planner shares: the planning space of a problem and the outcome statuses.
+"""The pieces every planner shares: the planning space of a problem and the backend's result
+(its status is a :class:`~tamp.motion.status.MotionStatus`, re-exported here).
 
 :class:`GroupSpace` is what a planner sees: the group's coordinates, their limits, the metric,
 validity and motion checks, with every other joint held. Planners return a
@@ -7,7 +8,6 @@ validity and motion checks, with every other joint held. Planners return a
 
 from __future__ import annotations
 
-import enum
 import itertools
 import math
 from collections.abc import Sequence
@@ -17,11 +17,12 @@ import numpy as np
 
 from tamp.core.collision import CollisionChecker, CollisionWorld
 from tamp.motion.metrics import Metric
+from tamp.motion.status import MotionStatus
 
 __all__ = [
     "BackendResult",
     "GroupSpace",
-    "PlanStatus",
+    "MotionStatus",
     "nearest_first",
     "positive_number",
     "straight_line",
@@ -43,20 +44,6 @@ def edge_key(qa: np.ndarray, qb: np.ndarray) -> bytes:
     """A key of the motion between full joint vectors ``qa`` and ``qb``, either way round."""
     a, b = qa.tobytes(), qb.tobytes()
     return a + b if a <= b else b + a
-
-
-class PlanStatus(enum.Enum):
-    """How a planning request ended; truthy only for :attr:`EXACT`."""
-
-    EXACT = "exact"
-    APPROXIMATE = "approximate"
-    TIMEOUT = "timeout"
-    INVALID_START = "invalid start"
-    INVALID_GOAL = "invalid goal"
-    INFEASIBLE = "infeasible"
-
-    def __bool__(self) -> bool:
-        return self is PlanStatus.EXACT
 
 
 @dataclass
@@ -176,7 +163,7 @@ class BackendResult:
     edge of the path, True where a check proved the edge free continuously (the backend does not
     record those edges in :attr:`GroupSpace.proven`; :func:`plan` does, where it needs them)."""
 
-    status: PlanStatus
+    status: MotionStatus
     path: Sequence[np.ndarray] | np.ndarray | None
     tree_size: int = 0
     message: str = ""
@@ -198,5 +185,5 @@ def straight_line(
     took twice the states), or None when every line collides."""
     for k in nearest_first(space.metric, x_start, x_goals).tolist():
         if space.certified_free(x_start, x_goals[k]):
-            return BackendResult(PlanStatus.EXACT, [x_start, x_goals[k]], 2)
+            return BackendResult(MotionStatus.SUCCESS, [x_start, x_goals[k]], 2)
     return None

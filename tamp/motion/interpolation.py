@@ -6,7 +6,7 @@ between checked states. :func:`gripper_motion` does the same for an end effector
 joints (to its ``open`` or ``closed`` values or to given ones), holding every other joint.
 
 The result is a :class:`MotionResult` (truthy when the motion is complete): the waypoints
-reached, the fraction of the motion that is free, and why it stopped (:class:`StopReason`) with
+reached, the fraction of the motion that is free, and why it stopped (:class:`MotionStatus`) with
 the colliding pair or the offending joint. A motion that is blocked is a result, not an error;
 a malformed request (wrong vector size, unknown end effector) raises
 :class:`~tamp.errors.InputError`.
@@ -14,7 +14,6 @@ a malformed request (wrong vector size, unknown end effector) raises
 
 from __future__ import annotations
 
-import enum
 import logging
 import math
 from collections.abc import Sequence
@@ -25,21 +24,11 @@ import numpy as np
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.core.robot_model import RobotModel
 from tamp.errors import InputError
+from tamp.motion.status import MotionStatus
 
-__all__ = ["MotionResult", "StopReason", "gripper_motion", "interpolate"]
+__all__ = ["MotionResult", "MotionStatus", "gripper_motion", "interpolate"]
 
 log = logging.getLogger(__name__)
-
-
-class StopReason(enum.Enum):
-    """Why a local motion (interpolation or Cartesian path) stopped."""
-
-    COMPLETED = "completed"
-    START_IN_COLLISION = "start in collision"
-    COLLISION = "collision"
-    JOINT_LIMIT = "joint limit"
-    JOINT_JUMP = "joint jump"
-    IK_FAILURE = "IK failure"
 
 
 @dataclass(frozen=True)
@@ -47,15 +36,16 @@ class MotionResult:
     """Outcome of a local motion.
 
     ``path`` (M, nq) holds the waypoints reached, from the start (M >= 1). ``fraction`` in
-    [0, 1] is the part of the requested motion achieved. ``reason`` says why it stopped;
-    ``pair`` names the colliding bodies for a collision, ``joint`` the joint for a limit or a
-    jump. ``success`` is ``fraction >= min_fraction`` (1 for interpolation); the result is
-    truthy when it succeeded. ``message`` is a one-line explanation for people.
+    [0, 1] is the part of the requested motion achieved. ``status`` (a
+    :class:`~tamp.motion.status.MotionStatus`) says why it stopped; ``pair`` names the
+    colliding bodies for a collision, ``joint`` the joint for a limit or a jump. ``success``
+    is ``fraction >= min_fraction`` (1 for interpolation); the result is truthy when it
+    succeeded. ``message`` is a one-line explanation for people.
     """
 
     path: np.ndarray
     fraction: float
-    reason: StopReason
+    status: MotionStatus
     success: bool
     message: str
     pair: tuple[str, str] | None = None
@@ -95,8 +85,8 @@ def interpolate(
     intermediate waypoints so that no joint changes more than this between neighbours;
     otherwise it is ``[q_start, q_goal]``. ``check_start=False`` skips the start state.
 
-    A goal outside the joint limits stops at the start with reason ``JOINT_LIMIT``; a
-    collision stops at the last free state with reason ``COLLISION`` and the pair.
+    A goal outside the joint limits stops at the start with status ``JOINT_LIMIT``; a
+    collision stops at the last free state with status ``COLLISION`` and the pair.
     """
     q0 = robot.check_q(q_start, "interpolation start")
     q1 = robot.check_q(q_goal, "interpolation goal")
@@ -110,7 +100,7 @@ def interpolate(
             return MotionResult(
                 q0[None, :].copy(),
                 0.0,
-                StopReason.JOINT_LIMIT,
+                MotionStatus.JOINT_LIMIT,
                 False,
                 f"interpolation {what}: joint {name} = {q[j]:.4f} is outside "
                 f"[{robot.lower[j]:.4f}, {robot.upper[j]:.4f}]",
@@ -121,7 +111,7 @@ def interpolate(
         return MotionResult(
             q0[None, :].copy(),
             0.0,
-            StopReason.START_IN_COLLISION,
+            MotionStatus.INVALID_START,
             False,
             f"start state in collision: {pair[0]} - {pair[1]}" if pair else "start in collision",
             pair=pair,
@@ -138,14 +128,14 @@ def interpolate(
     path = q0[None, :] + t * (q1 - q0)[None, :]
     if check:
         return MotionResult(
-            path, 1.0, StopReason.COMPLETED, True, "completed", None, None, check.states_checked
+            path, 1.0, MotionStatus.SUCCESS, True, "completed", None, None, check.states_checked
         )
     pair = check.pair
     where = f"{pair[0]} - {pair[1]}" if pair else "unknown pair"
     return MotionResult(
         path,
         fraction,
-        StopReason.COLLISION,
+        MotionStatus.COLLISION,
         False,
         f"collision {where} after {100 * fraction:.1f}% of the motion",
         pair=pair,

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from tamp.errors import InputError
-from tamp.motion.group_space import BackendResult, GroupSpace, PlanStatus
+from tamp.motion.group_space import BackendResult, GroupSpace, MotionStatus
 from tamp.motion.metrics import make_metric
 
 __all__ = [
@@ -380,21 +380,21 @@ def solve(
         pdef.clearSolutionPaths()
         planner.clear()
     if exact and path is not None:
-        return BackendResult(PlanStatus.EXACT, list(path), tree_size)
+        return BackendResult(MotionStatus.SUCCESS, list(path), tree_size)
     if has_path and path is not None:
         return BackendResult(
-            PlanStatus.APPROXIMATE,
+            MotionStatus.APPROXIMATE,
             list(path),
             tree_size,
             f"{name} reached only an approximate solution in {time_limit:g} s",
         )
     mapping = {
-        "Invalid start": PlanStatus.INVALID_START,
-        "Invalid goal": PlanStatus.INVALID_GOAL,
-        "Infeasible": PlanStatus.INFEASIBLE,
+        "Invalid start": MotionStatus.INVALID_START,
+        "Invalid goal": MotionStatus.INVALID_GOAL,
+        "Infeasible": MotionStatus.INFEASIBLE,
     }
     return BackendResult(
-        mapping.get(text, PlanStatus.TIMEOUT),
+        mapping.get(text, MotionStatus.TIMEOUT),
         None,
         tree_size,
         f"{name} found no path in {time_limit:g} s ({text}; {tree_size} states)",

@@ -44,7 +44,7 @@ from tamp.motion import compiled_shortcut, est, ompl_adapter, rrt_connect
 from tamp.motion.group_space import (
     BackendResult,
     GroupSpace,
-    PlanStatus,
+    MotionStatus,
     positive_number,
     straight_line,
 )
@@ -58,9 +58,9 @@ __all__ = [
     "SIMPLIFIERS",
     "Backend",
     "GroupSpace",
+    "MotionStatus",
     "PlanResult",
     "PlanStats",
-    "PlanStatus",
     "PlannerSpec",
     "PlanningProblem",
     "plan",
@@ -139,7 +139,7 @@ class PlanResult:
     """Outcome: ``status``; ``path`` (M, nq) for exact and approximate solutions; which goal
     was reached; statistics; a message that says why when there is no solution."""
 
-    status: PlanStatus
+    status: MotionStatus
     path: np.ndarray | None
     goal_index: int | None
     stats: PlanStats
@@ -402,7 +402,7 @@ def _plan(problem: PlanningProblem) -> PlanResult:
     valid = space.valid_full_rows(np.array([start, *goals]))
     if not valid[0]:
         return PlanResult(
-            PlanStatus.INVALID_START,
+            MotionStatus.INVALID_START,
             None,
             None,
             stats(planning_time=time.perf_counter() - t0),
@@ -417,7 +417,7 @@ def _plan(problem: PlanningProblem) -> PlanResult:
             reasons.append(f"goal {k} {_describe_invalid(checker, space, goal)}")
     if not valid_goals:
         return PlanResult(
-            PlanStatus.INVALID_GOAL,
+            MotionStatus.INVALID_GOAL,
             None,
             None,
             stats(planning_time=time.perf_counter() - t0),
@@ -428,7 +428,7 @@ def _plan(problem: PlanningProblem) -> PlanResult:
     attempt = _attempt(problem, backend, space, x_start, x_goals, problem.time_limit)
     certified = False
     t_certify = time.perf_counter()
-    if problem.certify and attempt.status is PlanStatus.EXACT:
+    if problem.certify and attempt.status is MotionStatus.SUCCESS:
         certified = attempt.certified or space.certify(attempt.path)
         if not certified:
             deadline = t0 + problem.time_limit
@@ -452,7 +452,7 @@ def _plan(problem: PlanningProblem) -> PlanResult:
                 length_before=again.length_before,
             )
             attempt = again
-            certified = attempt.status is PlanStatus.EXACT  # every check was continuous
+            certified = attempt.status is MotionStatus.SUCCESS  # every check was continuous
     certify_time = time.perf_counter() - t_certify
     planning_time = time.perf_counter() - t0 - attempt.simplify_time
     if attempt.path is None:
@@ -469,7 +469,7 @@ def _plan(problem: PlanningProblem) -> PlanResult:
     return PlanResult(
         attempt.status,
         full,
-        valid_goals[attempt.goal] if attempt.status is PlanStatus.EXACT else None,
+        valid_goals[attempt.goal] if attempt.status is MotionStatus.SUCCESS else None,
         stats(
             planning_time=planning_time,
             simplify_time=attempt.simplify_time,
@@ -485,7 +485,7 @@ def _plan(problem: PlanningProblem) -> PlanResult:
 
 @dataclass(frozen=True)
 class _Attempt:
-    status: PlanStatus
+    status: MotionStatus
     path: np.ndarray | None
     goal: int
     tree_size: int
@@ -563,7 +563,7 @@ def _detour(
         options=dict(problem.options),
         mode="first",
     )
-    if sub.status is not PlanStatus.EXACT or sub.path is None or len(sub.path) < 2:
+    if sub.status is not MotionStatus.SUCCESS or sub.path is None or len(sub.path) < 2:
         return None
     detour = np.array(sub.path, dtype=float)
     detour, _, ok_start = _pin_start(continuous, detour, a)
@@ -630,7 +630,7 @@ def _attempt(
             mode=problem.mode,
             **kwargs,
         )
-    if result.path is None or result.status not in (PlanStatus.EXACT, PlanStatus.APPROXIMATE):
+    if result.path is None or result.status not in (MotionStatus.SUCCESS, MotionStatus.APPROXIMATE):
         return _Attempt(
             result.status,
             None,
@@ -643,7 +643,7 @@ def _attempt(
         )
     path_x = np.asarray(result.path, dtype=float)
     length_before = metric.path_length(path_x)
-    shorten = problem.simplify and len(path_x) > 2 and result.status is PlanStatus.EXACT
+    shorten = problem.simplify and len(path_x) > 2 and result.status is MotionStatus.SUCCESS
     compiled = shorten and _compiled_simplifier(problem, space)
     if result.proven is not None and not compiled:
         # the edges certification (and OMPL's simplifier) need not check again; the compiled
@@ -678,14 +678,14 @@ def _attempt(
     # Planners stop within a threshold of the goal, and a weighted metric's scaling rounds the
     # ends: make both exact (the start for every status), checking any edge that changes.
     ends_changed = False
-    if status is PlanStatus.EXACT:
+    if status is MotionStatus.SUCCESS:
         path_x, ends_changed, ok = _pin_goal(space, path_x, x_goals[goal_k])
         if not ok:
-            status = PlanStatus.APPROXIMATE
+            status = MotionStatus.APPROXIMATE
     path_x, changed, ok = _pin_start(space, path_x, x_start)
     ends_changed = ends_changed or changed
     if not ok:
-        status = PlanStatus.APPROXIMATE
+        status = MotionStatus.APPROXIMATE
     return _Attempt(
         status,
         path_x,

@@ -19,7 +19,7 @@ import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.errors import InputError
-from tamp.motion.group_space import GroupSpace, PlanStatus, positive_number
+from tamp.motion.group_space import GroupSpace, MotionStatus, positive_number
 from tamp.motion.metrics import make_metric
 from tamp.motion.ompl_adapter import _OMPL_LOCK, OmplSpace, _ompl, simplify_path
 from tamp.motion.planning import PlanResult, PlanStats, planning_indices
@@ -134,12 +134,12 @@ class Roadmap:
         if not space.is_valid(x_start):
             pair = self.checker.first_colliding_pair(start)
             reason = f"in collision: {pair[0]} - {pair[1]}" if pair else "outside the limits"
-            return PlanResult(PlanStatus.INVALID_START, None, None, stats(), f"start {reason}")
+            return PlanResult(MotionStatus.INVALID_START, None, None, stats(), f"start {reason}")
         x_goals = [g[space.indices] for g in goal_qs]
         valid = [k for k, x in enumerate(x_goals) if space.is_valid(x)]
         if not valid:
             return PlanResult(
-                PlanStatus.INVALID_GOAL, None, None, stats(), "every goal is in collision"
+                MotionStatus.INVALID_GOAL, None, None, stats(), "every goal is in collision"
             )
         with _OMPL_LOCK:
             pdef = ob.ProblemDefinition(self._osp.si)
@@ -165,7 +165,7 @@ class Roadmap:
         planning_time = time.perf_counter() - t0
         if path is None:
             return PlanResult(
-                PlanStatus.TIMEOUT,
+                MotionStatus.TIMEOUT,
                 None,
                 None,
                 stats(planning_time=planning_time),
@@ -180,7 +180,7 @@ class Roadmap:
         full = np.tile(start, (len(path), 1))
         full[:, space.indices] = path
         return PlanResult(
-            PlanStatus.EXACT,
+            MotionStatus.SUCCESS,
             full,
             valid[k],
             stats(

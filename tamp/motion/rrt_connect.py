@@ -53,7 +53,7 @@ from tamp.motion import metric_kernels
 from tamp.motion.group_space import (
     BackendResult,
     GroupSpace,
-    PlanStatus,
+    MotionStatus,
     nearest_first,
     positive_number,
     straight_line,
@@ -397,7 +397,7 @@ def solve(
     tree_size = int(n.sum())
     if not solved:
         return BackendResult(
-            PlanStatus.TIMEOUT,
+            MotionStatus.TIMEOUT,
             None,
             tree_size,
             f"{name} found no path in {time_limit:g} s ({tree_size} states)",
@@ -405,7 +405,7 @@ def solve(
     if code == _DIRECT:  # the straight line, checked continuously
         goal = x_goals[int(meet[1])]
         return BackendResult(
-            PlanStatus.EXACT, np.stack([x_start, goal]), 2, proven=np.ones(1, dtype=np.bool_)
+            MotionStatus.SUCCESS, np.stack([x_start, goal]), 2, proven=np.ones(1, dtype=np.bool_)
         )
     head = _chain(parent[0].tolist(), int(meet[0]))[::-1]
     tail = _chain(parent[1].tolist(), int(meet[1]))
@@ -414,7 +414,7 @@ def solve(
     # parent (proven[0] of the node after it) or a tail node's (proven[1] of the node itself)
     path = np.concatenate([X[0, head], X[1, tail[1:]]])
     flags = np.concatenate([proven[0, head[1:]], proven[1, tail[:-1]]])
-    return BackendResult(PlanStatus.EXACT, path, tree_size, proven=flags)
+    return BackendResult(MotionStatus.SUCCESS, path, tree_size, proven=flags)
 
 
 def _grown(X: np.ndarray, parent: np.ndarray, proven: np.ndarray, radius: np.ndarray):

@@ -46,7 +46,7 @@ class TaskInfo:
     """What was asked and how planning ended.
 
     ``seed`` and ``timeout`` (the wall-clock planning budget, s; None: none) are as given to
-    ``Task.plan``; ``stop_reason`` is the :class:`~stages.stage.StopReason` value
+    ``Task.plan``; ``stop_reason`` is the :class:`~stages.stage.TaskStatus` value
     (``"enough_solutions"``, ``"timeout"``, ``"exhausted"``, ``"preempted"``); ``elapsed`` (s)
     and ``steps`` as measured; ``explanation`` says why there is no solution (None otherwise).
     """

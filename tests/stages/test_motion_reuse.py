@@ -14,6 +14,7 @@ from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.state import RobotState
 from tamp.core.transforms import translation
+from tamp.motion.status import MotionStatus
 
 #: a safety stop only: every plan here ends when its one pair has been tried
 BUDGET_S = 120.0
@@ -81,6 +82,11 @@ def test_another_stage_or_other_inputs_plan_again(panda, changed):
 def test_a_failure_is_not_kept():
     """A failed motion may have failed for its budget: it is planned again next time."""
     reuse = MotionReuse()
-    reuse.keep(b"k", SolverResult(False, None, np.zeros((1, 9)), "no path in 0.1 s"))
+    reuse.keep(
+        b"k",
+        SolverResult(
+            False, None, np.zeros((1, 9)), "no path in 0.1 s", status=MotionStatus.TIMEOUT
+        ),
+    )
 
     assert reuse.get(b"k") is None and 0 == reuse.kept

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from stages import Alternatives, InterfaceState, SerialContainer, StopReason, SubTrajectory, Task
+from stages import Alternatives, InterfaceState, SerialContainer, SubTrajectory, Task, TaskStatus
 from stages.testing import (
     INF,
     BackwardMock,
@@ -27,7 +27,7 @@ def test_serial_chain_costs_are_sums_in_cost_order():
     result = task.plan()
 
     assert [111.0, 122.0] == result.costs
-    assert StopReason.EXHAUSTED == result.reason
+    assert TaskStatus.EXHAUSTED == result.reason
 
 
 def test_serial_chain_stage_runs():
@@ -61,7 +61,7 @@ def test_max_solutions_stops_early():
 
     result = task.plan(2)
 
-    assert StopReason.ENOUGH_SOLUTIONS == result.reason
+    assert TaskStatus.ENOUGH_SOLUTIONS == result.reason
     assert [1.0, 3.0] == result.costs
 
 

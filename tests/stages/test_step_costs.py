@@ -3,7 +3,7 @@ start a step whose typical cost exceeds the time left."""
 
 from __future__ import annotations
 
-from stages import StopReason, Task
+from stages import Task, TaskStatus
 from stages.step_costs import StepCosts, step_costs
 from stages.testing import ForwardMock, GeneratorMock, ScriptedCosts
 
@@ -63,7 +63,7 @@ def test_a_step_whose_typical_cost_exceeds_the_time_left_is_not_started():
 
     result = task.plan(timeout=1.0)
 
-    assert (StopReason.TIMEOUT, 1, 0) == (result.reason, g.calls, f.calls)
+    assert (TaskStatus.TIMEOUT, 1, 0) == (result.reason, g.calls, f.calls)
     assert [] == list(result.solutions)
 
 
@@ -77,7 +77,7 @@ def test_without_a_deadline_the_typical_cost_changes_nothing():
 
         result = task.plan(timeout=timeout)
 
-        assert (StopReason.EXHAUSTED, 2, 2) == (result.reason, g.calls, f.calls)
+        assert (TaskStatus.EXHAUSTED, 2, 2) == (result.reason, g.calls, f.calls)
         assert [0.0, 1.0] == result.costs
 
 

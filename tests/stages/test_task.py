@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from stages import Alternatives, Generator, StopReason, SubTrajectory, Task
+from stages import Alternatives, Generator, SubTrajectory, Task, TaskStatus
 from stages.testing import (
     INF,
     ConnectMock,
@@ -42,7 +42,7 @@ def test_timeout_stops_within_50_ms():
         t0 = time.perf_counter()
         result = task.plan(timeout=0.2)
         latencies.append(time.perf_counter() - t0 - 0.2)
-        assert StopReason.TIMEOUT == result.reason
+        assert TaskStatus.TIMEOUT == result.reason
         assert 1 == slow.stopped_early
         if latencies[-1] < STOP_LATENCY:
             break
@@ -68,7 +68,7 @@ def test_preempt_from_another_thread_stops_within_50_ms():
         task.preempt()
         thread.join(5.0)
         latencies.append(done["t"] - t_request)  # type: ignore[operator]
-        assert StopReason.PREEMPTED == done["result"].reason  # type: ignore[union-attr]
+        assert TaskStatus.PREEMPTED == done["result"].reason  # type: ignore[union-attr]
         if latencies[-1] < STOP_LATENCY:
             break
 
@@ -84,9 +84,9 @@ def test_preempt_before_plan_stops_at_once_and_is_cleared():
 
     first = task.plan(1)
 
-    assert StopReason.PREEMPTED == first.reason
+    assert TaskStatus.PREEMPTED == first.reason
     assert (0, 0) == (g.calls, f.calls)
-    assert StopReason.ENOUGH_SOLUTIONS == task.plan(1).reason
+    assert TaskStatus.ENOUGH_SOLUTIONS == task.plan(1).reason
 
 
 def test_zero_timeout_computes_nothing():
@@ -96,7 +96,7 @@ def test_zero_timeout_computes_nothing():
 
     result = task.plan(timeout=0)
 
-    assert (StopReason.TIMEOUT, 0, 0) == (result.reason, result.steps, g.calls)
+    assert (TaskStatus.TIMEOUT, 0, 0) == (result.reason, result.steps, g.calls)
 
 
 def test_per_call_timeout_limits_each_compute_and_planning_goes_on():
@@ -107,7 +107,7 @@ def test_per_call_timeout_limits_each_compute_and_planning_goes_on():
     t0 = time.perf_counter()
     result = task.plan()
 
-    assert StopReason.EXHAUSTED == result.reason
+    assert TaskStatus.EXHAUSTED == result.reason
     assert (3, 3) == (slow.calls, slow.stopped_early)
     assert time.perf_counter() - t0 < 3.0  # not 3 x 5 s
 
@@ -119,7 +119,7 @@ def test_cumulative_budget_stops_a_stage():
 
     result = task.plan()
 
-    assert StopReason.EXHAUSTED == result.reason
+    assert TaskStatus.EXHAUSTED == result.reason
     assert slow.calls < 20
     assert len(task.solutions) < 20
     assert slow.compute_time < 1.0

@@ -249,7 +249,7 @@ def test_a_live_plan_shows_counts_that_grow_and_stops_from_the_page(panda, tmp_p
     panel's "N solution(s), M failure(s)"), then the page's Stop button preempts planning."""
     _chromium()
     pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
-    from stages.stage import StopReason
+    from stages.stage import TaskStatus
     from tasks.pipeline import run_pipeline
     from tasks.spec import load_task_spec
     from web_viewer.browser import open_browser
@@ -295,5 +295,5 @@ def test_a_live_plan_shows_counts_that_grow_and_stops_from_the_page(panda, tmp_p
     totals = [n + m for n, m in seen]
     assert 3 == len(seen)
     assert sorted(set(totals)) == totals, f"counts did not grow: {seen}"
-    assert StopReason.PREEMPTED == run.result.reason
+    assert TaskStatus.PREEMPTED == run.result.reason
     assert len(run.result.solutions) < 50

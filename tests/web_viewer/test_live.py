@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from stages.stage import StopReason
+from stages.stage import TaskStatus
 from tasks.pipeline import run_pipeline
 from tasks.spec import load_task_spec
 from web_viewer.live import LiveView
@@ -44,7 +44,7 @@ def test_snapshots_follow_the_planning_and_stop_preempts(spec):
     finally:
         live.close()
 
-    assert StopReason.PREEMPTED == run.result.reason
+    assert TaskStatus.PREEMPTED == run.result.reason
     assert 3 == len(run.result.solutions)
     assert all(a <= b for a, b in itertools.pairwise(counts)), counts
     assert 3 == len(final.successes)
@@ -61,5 +61,5 @@ def test_a_task_watched_after_stop_does_not_plan(spec):
     finally:
         live.close()
 
-    assert StopReason.PREEMPTED == run.result.reason
+    assert TaskStatus.PREEMPTED == run.result.reason
     assert 0 == run.result.steps

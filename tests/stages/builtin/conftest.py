@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from grasping import CandidateSettings, TrialSettings
-from stages import PlanResult, Task
+from stages import Task, TaskResult
 from stages.builtin import Connect, CurrentState, Pick, Place, set_robot
 from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.scene import Scene, WorldObject
@@ -103,7 +103,7 @@ def pick_place_task(panda: RobotModel, scene: Scene, grasp_options: dict) -> tup
 @dataclass
 class Planned:
     task: Task
-    result: PlanResult
+    result: TaskResult
     stages: dict
     start: RobotState
 

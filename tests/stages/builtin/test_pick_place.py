@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from stages import StopReason
+from stages import TaskStatus
 from stages.builtin import GraspChoice
 from stages.record import read_solution_file, write_solution_file
 from tamp.core.collision import checker_for
@@ -24,7 +24,7 @@ def test_pick_and_place_finds_solutions(planned):
     """Two complete solutions are found well within the budget, cheapest first."""
     result = planned.result
 
-    assert StopReason.ENOUGH_SOLUTIONS == result.reason
+    assert TaskStatus.ENOUGH_SOLUTIONS == result.reason
     assert 2 == len(result.solutions)
     assert sorted(result.costs) == result.costs
     assert all(math.isfinite(c) and c > 0 for c in result.costs)
@@ -191,7 +191,7 @@ def test_an_unreachable_object_has_no_solution_and_the_ik_stage_says_why(
     result = task.plan(max_solutions=1, timeout=30.0, seed=0)
 
     assert not result
-    assert StopReason.EXHAUSTED == result.reason
+    assert TaskStatus.EXHAUSTED == result.reason
     why = result.explanation
     assert "pick and place/pick/grasp pose IK" == why.stage
     assert all("no IK solution" in c and "out of reach" in c for c, _ in why.comments)

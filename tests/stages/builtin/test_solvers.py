@@ -23,6 +23,7 @@ from tamp.core.scene import WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose, rotation_about, translation
 from tamp.errors import InputError
+from tamp.motion.status import MotionStatus
 from tamp.motion.trajectory import JointTrajectory
 
 ARM = slice(0, 7)
@@ -63,6 +64,7 @@ def test_sampling_planner_reaches_a_joint_goal_at_rest(panda, start):
     result = _plan(SamplingPlanner(), start, JointGoal(goal))
 
     assert result
+    assert MotionStatus.SUCCESS is result.status
     traj = result.trajectory
     assert panda.groups["arm"] == traj.joint_names
     np.testing.assert_allclose(start.q[ARM], traj.positions[0], atol=1e-9)
@@ -91,6 +93,7 @@ def test_a_goal_in_collision_names_the_pair(panda, start):
     result = _plan(SamplingPlanner(), start, JointGoal(goal))
 
     assert not result
+    assert MotionStatus.INVALID_GOAL is result.status
     assert result.trajectory is None
     assert "in collision" in result.message
     assert "table" in result.pair
@@ -104,6 +107,7 @@ def test_a_pose_inside_the_table_fails_with_every_ik_solution_in_collision(start
     result = _plan(SamplingPlanner(), start, PoseGoal(X, "panda_tool"))
 
     assert not result
+    assert MotionStatus.INVALID_GOAL is result.status
     assert result.message.startswith("IK: all ")
     assert "in collision" in result.message and "table" in result.message
 
@@ -113,6 +117,7 @@ def test_a_pose_out_of_reach_says_so(start):
     result = _plan(SamplingPlanner(), start, PoseGoal(translation((2.0, 0.0, 0.5)), "panda_tool"))
 
     assert not result
+    assert MotionStatus.IK_FAILURE is result.status
     assert result.message.startswith("IK: no joint vector")
     assert "out of reach" in result.message
 
@@ -153,10 +158,12 @@ def test_a_blocked_cartesian_motion_keeps_the_part_achieved(panda, start):
     )
 
     assert not result
+    assert MotionStatus.COLLISION is result.status
     assert "wall" in result.pair
     assert 0.05 < result.fraction < 0.5
     assert result.trajectory is not None and result.trajectory.duration > 0
     assert lenient
+    assert MotionStatus.COLLISION is lenient.status  # a success that stopped at the wall
     np.testing.assert_allclose(result.end_q, lenient.end_q)
 
 
@@ -173,6 +180,7 @@ def test_joint_interpolation_stops_at_an_object_between_the_fingers(panda, start
     result = _plan(JointInterpolationPlanner(), state, JointGoal(goal), group="hand")
 
     assert not result
+    assert MotionStatus.COLLISION is result.status
     assert "block" in result.pair
     assert result.pair[0].startswith("panda_") and "finger" in " ".join(result.pair)
 

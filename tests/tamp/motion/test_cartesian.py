@@ -11,7 +11,7 @@ from tamp.core.scene import Scene
 from tamp.core.transforms import rotation_about
 from tamp.errors import InputError
 from tamp.motion.cartesian import cartesian_path, cartesian_relative
-from tamp.motion.interpolation import StopReason
+from tamp.motion.interpolation import MotionStatus
 
 TABLE_TOP = 0.125  # m: the table below is 5 cm thick, centred at 0.1 m
 
@@ -40,7 +40,7 @@ def test_approach_keeps_the_tool_on_the_line(panda, table_checker) -> None:
     turn = np.array([np.linalg.norm(R - X0[:3, :3]) for R in X[:, :3, :3]])
 
     assert result
-    assert StopReason.COMPLETED == result.reason
+    assert MotionStatus.SUCCESS == result.status
     assert off_line.max() < 1e-3
     assert turn.max() < 1e-3
     assert 0.1 == pytest.approx(along[-1], abs=1e-5)
@@ -56,7 +56,7 @@ def test_move_into_the_table_stops_before_it_and_names_the_pair(panda, table_che
     z_end = frame_pose(panda, result.path[-1], "panda_tool")[2, 3]
 
     assert not result
-    assert StopReason.COLLISION == result.reason
+    assert MotionStatus.COLLISION == result.status
     assert "table" == result.pair[1]
     assert result.pair[0].startswith("panda_")
     assert 0.0 < result.fraction < 1.0
@@ -75,7 +75,7 @@ def test_min_fraction_decides_success(panda, table_checker) -> None:
 
     assert blocked.fraction >= 0.2
     assert blocked
-    assert StopReason.COLLISION == blocked.reason
+    assert MotionStatus.COLLISION == blocked.status
 
 
 def test_move_to_a_pose_with_rotation(panda, table_checker) -> None:
@@ -102,7 +102,7 @@ def test_tilt_about_the_tool_axis_stops_at_the_joint_limit(panda) -> None:
     result = cartesian_relative(panda, checker, q, twist=(0, 0, 0, 0, 0, 2.7), reference="frame")
 
     assert not result
-    assert StopReason.JOINT_LIMIT == result.reason
+    assert MotionStatus.JOINT_LIMIT == result.status
     assert "panda_joint7" == result.joint
     assert 0.5 < result.fraction < 1.0
     assert all(panda.within_limits(q_k) for q_k in result.path)
@@ -116,7 +116,11 @@ def test_unreachable_pose_fails_with_a_reason(panda) -> None:
     result = cartesian_relative(panda, checker, q, direction=(0, 1, 0), distance=5.0)
 
     assert not result
-    assert result.reason in (StopReason.IK_FAILURE, StopReason.JOINT_JUMP, StopReason.JOINT_LIMIT)
+    assert result.status in (
+        MotionStatus.IK_FAILURE,
+        MotionStatus.JOINT_JUMP,
+        MotionStatus.JOINT_LIMIT,
+    )
     assert result.fraction < 0.5
     assert result.message
 
@@ -129,7 +133,7 @@ def test_start_in_collision_is_reported(panda, table_checker) -> None:
 
     result = cartesian_relative(panda, table_checker, q, direction=(0, 0, 1), distance=0.1)
 
-    assert StopReason.START_IN_COLLISION == result.reason
+    assert MotionStatus.INVALID_START == result.status
     assert "table" in result.pair
 
 

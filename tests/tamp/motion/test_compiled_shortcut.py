@@ -17,7 +17,7 @@ from tamp.motion import compiled_shortcut
 from tamp.motion.compiled_shortcut import shortcut_path
 from tamp.motion.group_space import GroupSpace
 from tamp.motion.metrics import make_metric
-from tamp.motion.planning import PlanningProblem, PlanStatus, plan
+from tamp.motion.planning import MotionStatus, PlanningProblem, plan
 
 ARM = np.arange(7)
 
@@ -42,7 +42,7 @@ def _raw_path(checker: CollisionChecker, start, goal, seed: int) -> np.ndarray:
             checker, start, [goal], seed=seed, time_limit=20.0, simplify=False, certify=False
         )
     )
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert len(result.path) > 3
     return result.path[:, ARM]
 
@@ -149,7 +149,7 @@ def test_plan_shortens_rrt_connect_paths_with_it(helpers, blocked, monkeypatch) 
     monkeypatch.setattr(compiled_shortcut, "shortcut_path", counting)
     result = plan(PlanningProblem(checker, start, [goal], seed=0, direct_connection=False))
 
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert 1 == len(calls)
     assert result.stats.certified
     assert result.stats.length_after < result.stats.length_before
@@ -158,7 +158,7 @@ def test_plan_shortens_rrt_connect_paths_with_it(helpers, blocked, monkeypatch) 
     ompl = plan(
         PlanningProblem(checker, start, [goal], seed=0, direct_connection=False, simplifier="ompl")
     )
-    assert PlanStatus.EXACT == ompl.status, ompl.message
+    assert MotionStatus.SUCCESS == ompl.status, ompl.message
     assert 1 == len(calls)
     assert ompl.stats.length_after < ompl.stats.length_before
 
@@ -190,6 +190,6 @@ def test_plan_gives_the_same_shortened_path_for_the_same_seed(blocked) -> None:
     problem = PlanningProblem(checker, start, [goal], seed=11, direct_connection=False)
     first, second = plan(problem), plan(problem)
 
-    assert PlanStatus.EXACT == first.status, first.message
+    assert MotionStatus.SUCCESS == first.status, first.message
     assert np.array_equal(first.path, second.path)
     assert first.stats.length_after == second.stats.length_after

@@ -9,7 +9,7 @@ from tamp.core.collision import CollisionChecker
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.errors import InputError
-from tamp.motion.interpolation import StopReason, gripper_motion, interpolate
+from tamp.motion.interpolation import MotionStatus, gripper_motion, interpolate
 
 
 def test_free_interpolation_completes_with_the_ends(panda, table_checker) -> None:
@@ -21,7 +21,7 @@ def test_free_interpolation_completes_with_the_ends(panda, table_checker) -> Non
     result = interpolate(panda, table_checker, q0, q1, max_step=0.1)
 
     assert result
-    assert StopReason.COMPLETED == result.reason
+    assert MotionStatus.SUCCESS == result.status
     assert 1.0 == result.fraction
     np.testing.assert_array_equal(q0, result.path[0])
     np.testing.assert_allclose(q1, result.path[-1])
@@ -55,7 +55,7 @@ def test_closing_on_an_object_stops_at_it(panda) -> None:
     result = gripper_motion(panda, checker, q, "closed")
 
     assert not result
-    assert StopReason.COLLISION == result.reason
+    assert MotionStatus.COLLISION == result.status
     assert "block" in result.pair
     assert 0.0 < result.fraction < 1.0
     assert checker.is_valid(result.path[-1])
@@ -72,7 +72,7 @@ def test_move_into_the_table_stops_before_it(panda, table_checker) -> None:
     result = interpolate(panda, table_checker, q0, q1)
 
     assert not result
-    assert StopReason.COLLISION == result.reason
+    assert MotionStatus.COLLISION == result.status
     assert "table" == result.pair[1]
     assert 0.0 < result.fraction < 1.0
     assert table_checker.check_path(result.path)
@@ -87,7 +87,7 @@ def test_goal_outside_the_limits_is_a_joint_limit_failure(panda, table_checker) 
     result = interpolate(panda, table_checker, q0, q1)
 
     assert not result
-    assert StopReason.JOINT_LIMIT == result.reason
+    assert MotionStatus.JOINT_LIMIT == result.status
     assert "panda_joint4" == result.joint
 
 
@@ -99,7 +99,7 @@ def test_start_in_collision_is_reported(panda, table_checker) -> None:
 
     result = interpolate(panda, table_checker, q0, panda.named_pose("ready"))
 
-    assert StopReason.START_IN_COLLISION == result.reason
+    assert MotionStatus.INVALID_START == result.status
     assert "table" in result.pair
     assert 1 == len(result.path)
 

@@ -50,7 +50,7 @@ def test_a_bit_star_plan_leaves_nothing_leaked_at_exit() -> None:
     )
 
     assert 0 == done.returncode, done.stderr
-    assert done.stdout.split()[0] == "exact"
+    assert done.stdout.split()[0] == "success"
     assert int(done.stdout.split()[1]) > 0  # the states BIT*'s graph was built from
     assert "leaked" not in done.stderr, done.stderr
 

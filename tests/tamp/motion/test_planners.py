@@ -17,7 +17,7 @@ from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
 from tamp.errors import InputError
-from tamp.motion.planning import NONDETERMINISTIC, PLANNERS, PlanningProblem, PlanStatus, plan
+from tamp.motion.planning import NONDETERMINISTIC, PLANNERS, MotionStatus, PlanningProblem, plan
 from tamp.motion.roadmap import Roadmap
 
 #: tool z axis pointing along world +x (reaching forwards)
@@ -73,7 +73,7 @@ def test_every_planner_solves_and_returns_a_valid_path(helpers, planner: str, bl
     checker, start, goal = blocked
     problem = PlanningProblem(checker, start, [goal], planner=planner, time_limit=20.0, seed=3)
     result = plan(problem)
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert np.array_equal(start, result.path[0])
     assert np.array_equal(goal, result.path[-1])
     assert helpers.dense_exact_valid(checker, result.path)
@@ -89,7 +89,7 @@ def test_est_and_biest_solve_a_narrow_passage(helpers, planner: str, narrow) -> 
     """EST and BiEST get the hand through an 18 cm window."""
     checker, start, goal = narrow
     result = plan(PlanningProblem(checker, start, [goal], planner=planner, time_limit=60.0, seed=1))
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert helpers.dense_exact_valid(checker, result.path)
 
 
@@ -100,7 +100,7 @@ def test_multi_goal_reports_the_goal_it_reached(helpers, panda: RobotModel, bloc
         panda, CollisionChecker(panda, Scene()), (0.5, 0.0, 0.25), np.diag([1.0, -1.0, -1.0])
     )
     result = plan(PlanningProblem(checker, start, [inside_block, goal, inside_block], seed=0))
-    assert PlanStatus.EXACT == result.status
+    assert MotionStatus.SUCCESS == result.status
     assert 1 == result.goal_index
     assert np.array_equal(goal, result.path[-1])
 
@@ -129,10 +129,10 @@ def test_start_or_goal_in_collision_is_a_status_naming_the_pair(
         panda, CollisionChecker(panda, Scene()), (0.5, 0.0, 0.25), np.diag([1.0, -1.0, -1.0])
     )
     result = plan(PlanningProblem(checker, inside, [goal]))
-    assert PlanStatus.INVALID_START == result.status
+    assert MotionStatus.INVALID_START == result.status
     assert "block" in result.message and "panda_" in result.message
     result = plan(PlanningProblem(checker, start, [inside]))
-    assert PlanStatus.INVALID_GOAL == result.status
+    assert MotionStatus.INVALID_GOAL == result.status
     assert "block" in result.message
     assert not result
 
@@ -193,7 +193,7 @@ def test_anytime_mode_improves_or_keeps_the_first_solution(blocked) -> None:
             time_limit=budget,
         )
     )
-    assert PlanStatus.EXACT == anytime.status, anytime.message
+    assert MotionStatus.SUCCESS == anytime.status, anytime.message
     assert anytime.stats.length_before <= first.stats.length_before + 1e-9
 
 

@@ -17,7 +17,7 @@ from tamp.errors import InputError
 from tamp.motion import rrt_connect
 from tamp.motion.group_space import GroupSpace
 from tamp.motion.metrics import make_metric
-from tamp.motion.planning import PlanningProblem, PlanStatus, plan
+from tamp.motion.planning import MotionStatus, PlanningProblem, plan
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -29,7 +29,7 @@ def test_raw_paths_are_free_under_a_dense_exact_check(helpers, seed: int, blocke
             checker, start, [goal], seed=seed, time_limit=20.0, simplify=False, certify=False
         )
     )
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert len(result.path) > 2  # planned around the block, not the straight line
     assert helpers.dense_exact_valid(checker, result.path)
     assert result.stats.motion_checks > 0 and result.stats.state_checks > 0
@@ -43,7 +43,7 @@ def test_continuous_paths_are_certified_without_a_second_check(helpers, blocked)
         result = plan(PlanningProblem(checker, start, [goal], seed=1, simplify=False))
     finally:
         checker.continuous = False
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert result.stats.certified
     assert helpers.dense_exact_valid(checker, result.path)
 
@@ -54,7 +54,7 @@ def test_reaches_one_of_several_goals_and_says_which(helpers, panda: RobotModel,
     other = helpers.ik(panda, checker, (0.45, 0.35, 0.25), seed=1)
     goals = [other, goal]
     result = plan(PlanningProblem(checker, start, goals, seed=2, direct_connection=False))
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert np.array_equal(goals[result.goal_index], result.path[-1])
 
 
@@ -66,7 +66,7 @@ def test_a_free_straight_line_is_the_path_certified(helpers, panda: RobotModel, 
     assert checker.check_motion(start, near, continuous=True)
     checks = checker.stats.motion_checks
     result = plan(PlanningProblem(checker, start, [near], seed=0))
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert 2 == len(result.path)
     assert np.array_equal(start, result.path[0]) and np.array_equal(near, result.path[-1])
     assert result.stats.certified
@@ -84,7 +84,7 @@ def test_the_line_goes_to_the_nearest_goal_it_reaches(helpers, panda: RobotModel
     goals = [goal, far]
     assert np.linalg.norm(goal - start) < np.linalg.norm(far - start)
     result = plan(PlanningProblem(checker, start, goals, seed=0, simplify=False))
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert 1 == result.goal_index
     assert 2 == len(result.path)
     near = helpers.ik(panda, checker, (0.45, -0.3, 0.25), seed=3)  # nearer still, its line free too
@@ -95,7 +95,7 @@ def test_the_line_goes_to_the_nearest_goal_it_reaches(helpers, panda: RobotModel
     planned = plan(
         PlanningProblem(checker, start, [goal], seed=0, simplify=False, direct_connection=False)
     )
-    assert PlanStatus.EXACT == planned.status, planned.message
+    assert MotionStatus.SUCCESS == planned.status, planned.message
     assert len(planned.path) > 2
 
 
@@ -125,7 +125,7 @@ def test_an_unreachable_goal_times_out(panda: RobotModel) -> None:
         options={},
         mode="first",
     )
-    assert PlanStatus.TIMEOUT == result.status
+    assert MotionStatus.TIMEOUT == result.status
     assert result.tree_size > 256
 
 
@@ -140,7 +140,7 @@ def test_without_compiled_geometry_omp_plans_instead(helpers, panda: RobotModel)
     )  # fmt: skip
     assert not rrt_connect.available(space)
     result = plan(PlanningProblem(checker, start, [goal], seed=0, time_limit=20.0))
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert helpers.dense_exact_valid(checker, result.path)
 
 
@@ -187,6 +187,6 @@ def test_with_or_without_dynamic_domains_the_paths_are_free(
             direct_connection=False,
         )
     )
-    assert PlanStatus.EXACT == result.status, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert len(result.path) > 2
     assert helpers.dense_exact_valid(checker, result.path)
