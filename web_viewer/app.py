@@ -1088,12 +1088,13 @@ class Viewer:
                 with self._lock:
                     duration = self.timeline.duration
                     t = self._t + dt * float(self._gui_speed.value)
+                    at_end = t >= duration and not (self._gui_loop.value and duration > 0)
                     if t >= duration:
-                        if self._gui_loop.value and duration > 0:
-                            t = 0.0
-                        else:
-                            t = duration
-                            self.pause()
+                        t = duration if at_end else 0.0
+                    # the time first, then the pause: a reader that sees playback stopped
+                    # (``playing`` is read without the lock) sees it at its end
                     self.set_time(t)
+                    if at_end:
+                        self.pause()
             except Exception:  # keep the viewer alive; the log says what broke
                 log.exception("playback step failed")
