@@ -35,12 +35,12 @@ from typing import Any
 import numpy as np
 
 from tamp.core.scene import Scene, WorldObject
+from tamp.core.schema import json_schema, markdown_reference, nearest, validate
 from tamp.core.shapes import Box, Cylinder, Mesh, Shape, Sphere
 from tamp.core.transforms import make_pose, rotation_about, rotation_from_rpy
 from tamp.core.yaml_io import LineDict, load_yaml
 from tamp.core.yaml_io import where as yaml_where
 from tamp.errors import InputError
-from tasks.schema import json_schema, markdown_reference, nearest, validate
 from tasks.spec_schema import (
     COLORS,
     FACT_PREDICATES,

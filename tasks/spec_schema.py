@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from tasks.schema import (
+from tamp.core.schema import (
     Bool,
     Field,
     Fields,

@@ -5,15 +5,26 @@
   ``disabled_collisions_file``, unless ``--out`` says otherwise).
 - ``tamp robot info ROBOT`` prints the joints (mimic joints with the joint they follow), groups,
   end effectors and named poses; ``tamp robot info`` lists the built-in robots.
+- ``tamp robot schema [--out FILE]``: the JSON Schema of a robot config file, for editors;
+  ``tamp robot docs [--out FILE]``: its key-by-key reference (the body of docs/robot_config.md).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 
-from tamp.core.robot_config import builtin_robots, command_argument, load_robot_config
+from tamp.core.robot_config import (
+    ROBOT_CONFIG_SCHEMA,
+    builtin_robots,
+    command_argument,
+    load_robot_config,
+    robot_config_json_schema,
+)
 from tamp.core.robot_model import RobotModel
+from tamp.core.schema import markdown_reference
 from tamp.core.self_collision import compute_disabled_pairs, write_disabled_pairs
 
 
@@ -29,8 +40,21 @@ def main(argv: list[str]) -> int:
     info.add_argument(
         "robot", nargs="?", help="built-in robot name (panda) or robot config YAML; none: list"
     )
+    for name, what in (("schema", "the JSON Schema"), ("docs", "the key-by-key reference")):
+        out = sub.add_parser(name, help=f"{what} of a robot config file")
+        out.add_argument("--out", help="write it to this file (default: print it)")
     args = parser.parse_args(argv)
 
+    if args.command in ("schema", "docs"):
+        if args.command == "schema":
+            text = json.dumps(robot_config_json_schema(), indent=2) + "\n"
+        else:
+            text = markdown_reference(ROBOT_CONFIG_SCHEMA)
+        if args.out:
+            Path(args.out).write_text(text)
+        else:
+            sys.stdout.write(text)
+        return 0
     if args.command == "info" and args.robot is None:
         for name in builtin_robots():
             config = load_robot_config(name)

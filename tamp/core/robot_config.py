@@ -17,14 +17,28 @@ Every error names the config file, the line and the key.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tamp.core.schema import (
+    Field,
+    Fields,
+    ListOf,
+    MapOf,
+    Number,
+    String,
+    Vector,
+    json_schema,
+    validate,
+)
 from tamp.core.yaml_io import LineDict, load_yaml, where
 from tamp.errors import InputError
 
 __all__ = [
+    "FINGER_CONTACT_KEYS",
+    "ROBOT_CONFIG_SCHEMA",
     "DisabledPair",
     "EndEffectorConfig",
     "RobotConfig",
@@ -36,6 +50,7 @@ __all__ = [
     "is_file",
     "load_robot_config",
     "resolve_path",
+    "robot_config_json_schema",
     "robot_config_path",
     "usable_path",
 ]
@@ -205,116 +220,143 @@ def is_dir(path: Path) -> bool:
 
 
 # --------------------------------------------------------------------------------------------
-# Validation helpers: each names the file, the line and the key.
+# The schema (tamp.core.schema: the same declarative validation as task specs) and the checks
+# between keys; every error names the file, the line and the key.
 
-
-class _Reader:
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def at(self, mapping: Any, key: Any, key_path: str) -> str:
-        """The place of ``key`` in ``mapping``: ``file:line (key.path)``."""
-        return where(self.path, mapping, key, key_path)
-
-    def fail(self, mapping: Any, key: Any, key_path: str, message: str) -> InputError:
-        return InputError(message, where=self.at(mapping, key, key_path))
-
-    def mapping(self, parent: Any, key: str, key_path: str, *, required: bool = True) -> LineDict:
-        if key not in parent:
-            if required:
-                raise self.fail(parent, key, key_path, "missing required key")
-            return LineDict()
-        value = parent[key]
-        if value is None:
-            return LineDict()
-        if not isinstance(value, dict):
-            raise self.fail(parent, key, key_path, f"expected a mapping, got {value!r}")
-        return value  # type: ignore[return-value]
-
-    def string(self, parent: Any, key: str, key_path: str) -> str:
-        if key not in parent:
-            raise self.fail(parent, key, key_path, "missing required key")
-        value = parent[key]
-        if not isinstance(value, str) or not value:
-            raise self.fail(parent, key, key_path, f"expected a non-empty string, got {value!r}")
-        return value
-
-    def number(self, parent: Any, key: Any, key_path: str, *, positive: bool = False) -> float:
-        value = parent[key]
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(parent, key, key_path, f"expected a number, got {value!r}")
-        if not math.isfinite(value):
-            raise self.fail(parent, key, key_path, f"expected a finite number, got {value!r}")
-        if positive and value <= 0:
-            raise self.fail(parent, key, key_path, f"expected a positive number, got {value!r}")
-        return float(value)
-
-    def numbers(self, parent: Any, key: str, key_path: str, length: int | None = None) -> tuple:
-        if key not in parent:
-            raise self.fail(parent, key, key_path, "missing required key")
-        value = parent[key]
-        if not isinstance(value, list) or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in value
-        ):
-            raise self.fail(parent, key, key_path, f"expected a list of numbers, got {value!r}")
-        if length is not None and len(value) != length:
-            raise self.fail(parent, key, key_path, f"expected {length} numbers, got {len(value)}")
-        return tuple(float(v) for v in value)
-
-    def strings(self, parent: Any, key: str, key_path: str) -> tuple[str, ...]:
-        if key not in parent:
-            raise self.fail(parent, key, key_path, "missing required key")
-        value = parent[key]
-        if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
-            raise self.fail(parent, key, key_path, f"expected a list of names, got {value!r}")
-        return tuple(value)
-
-    def no_unknown_keys(self, mapping: Any, allowed: set[str], key_path: str) -> None:
-        for key in mapping:
-            if key not in allowed:
-                raise self.fail(
-                    mapping,
-                    key,
-                    f"{key_path}.{key}" if key_path else str(key),
-                    f"unknown key {key!r}; expected one of: {', '.join(sorted(allowed))}",
-                )
-
-
-_TOP_KEYS = {
-    "name",
-    "urdf",
-    "package_dirs",
-    "groups",
-    "end_effectors",
-    "named_poses",
-    "velocity_limits",
-    "acceleration_limits",
-    "position_limits",
-    "fixed_joints",
-    "disabled_collisions_file",
-    "disabled_collisions",
-    "default_group",
-}
-_EE_KEYS = {
-    "group",
-    "parent_link",
-    "tool_frame",
-    "links",
-    "gripper_joints",
-    "open",
-    "closed",
-    "approach_axis",
-    "closing_axis",
-    "max_grasp_force",
-    "finger_contact",
-    "width_table",
-}
 #: The keys of an end effector's ``finger_contact`` (all optional; lower bound of each).
 FINGER_CONTACT_KEYS = ("lateral_friction", "spinning_friction", "stiffness", "damping")
 
+_NAME = String(non_empty=True)
+_NAMES = ListOf(_NAME)
+_JOINT_VALUES = MapOf(Number(), key=_NAME)
 
-def _unit(values: tuple[float, ...], reader: _Reader, parent: Any, key: str, kp: str) -> tuple:
+_TOOL_FRAME = Fields(
+    {
+        "name": Field(
+            _NAME, "name of the tool frame (a new frame on the parent link)", required=True
+        ),
+        "xyz": Field(Vector(3), "its position in the parent link's frame", required=True, unit="m"),
+        "rpy": Field(
+            Vector(3),
+            "its roll, pitch, yaw in the parent link's frame",
+            [0.0, 0.0, 0.0],
+            unit="rad",
+        ),
+    },
+    name="tool frame",
+)
+_FINGER_CONTACT = Fields(
+    {
+        "lateral_friction": Field(Number(minimum=0.0), "the pads' friction coefficient"),
+        "spinning_friction": Field(Number(minimum=0.0), "their torsional friction", unit="m"),
+        "stiffness": Field(
+            Number(minimum=0.0, exclusive_minimum=True),
+            "contact stiffness (with damping)",
+            unit="N/m",
+        ),
+        "damping": Field(Number(minimum=0.0), "contact damping (with stiffness)", unit="N·s/m"),
+    },
+    name="finger contact",
+    description="The pads' contact in the physics trials and replay (pybullet's contact "
+    "parameters); without it, the URDF's.",
+)
+_END_EFFECTOR = Fields(
+    {
+        "group": Field(_NAME, "the joint group of its gripper joints", required=True),
+        "parent_link": Field(_NAME, "the arm link the gripper is mounted on", required=True),
+        "tool_frame": Field(_TOOL_FRAME, "the tool frame (TCP)", required=True),
+        "links": Field(_NAMES, "the gripper's links (they may touch a grasped object)", []),
+        "gripper_joints": Field(_NAMES, "the joints that open and close it", required=True),
+        "open": Field(ListOf(Number()), "open values, one per gripper joint", required=True),
+        "closed": Field(ListOf(Number()), "closed values, one per gripper joint", required=True),
+        "approach_axis": Field(
+            Vector(3), "the direction the tool approaches along (tool frame)", [0.0, 0.0, 1.0]
+        ),
+        "closing_axis": Field(
+            Vector(3), "the direction the fingers close along (tool frame)", [0.0, 1.0, 0.0]
+        ),
+        "max_grasp_force": Field(
+            Number(minimum=0.0, exclusive_minimum=True),
+            "the most the gripper squeezes",
+            70.0,
+            unit="N",
+        ),
+        "finger_contact": Field(_FINGER_CONTACT, "the pads' contact parameters"),
+        "width_table": Field(
+            ListOf(ListOf(Number()), min_items=2),
+            "rows [width, value per gripper joint]: the closing as joint values per width "
+            "(widths >= 0, strictly increasing)",
+        ),
+    },
+    name="end effector",
+)
+ROBOT_CONFIG_SCHEMA = Fields(
+    {
+        "name": Field(_NAME, "the robot's name", required=True),
+        "urdf": Field(
+            _NAME, "the URDF file (relative to this file, or pybullet_data:REL)", required=True
+        ),
+        "package_dirs": Field(
+            _NAMES, "folders that package:// meshes resolve against (default: the URDF's)"
+        ),
+        "groups": Field(MapOf(_NAMES, key=_NAME), "joint groups: name -> joints", required=True),
+        "default_group": Field(
+            _NAME, "the group IK, planning and Cartesian moves use (default: arm, or the only one)"
+        ),
+        "end_effectors": Field(MapOf(_END_EFFECTOR, key=_NAME), "end effectors by name", {}),
+        "named_poses": Field(MapOf(_JOINT_VALUES, key=_NAME), "poses: name -> joint values", {}),
+        "velocity_limits": Field(
+            MapOf(Number(minimum=0.0, exclusive_minimum=True), key=_NAME),
+            "joint velocity limits overriding the URDF's (rad/s or m/s)",
+            {},
+        ),
+        "acceleration_limits": Field(
+            MapOf(Number(minimum=0.0, exclusive_minimum=True), key=_NAME),
+            "joint acceleration limits (rad/s² or m/s²)",
+            {},
+        ),
+        "position_limits": Field(
+            MapOf(Vector(2), key=_NAME),
+            "joint position limits [lower, upper] overriding the URDF's",
+            {},
+        ),
+        "fixed_joints": Field(_JOINT_VALUES, "joints held at a value (rad or m)", {}),
+        "disabled_collisions_file": Field(
+            _NAME,
+            "the file of link pairs self-collision checking skips (tamp robot self-collisions)",
+        ),
+        "disabled_collisions": Field(
+            ListOf(ListOf(String())),
+            "more pairs to skip: [link_a, link_b] or [link_a, link_b, reason]",
+            [],
+        ),
+    },
+    name="robot config",
+)
+_DISABLED_PAIRS_SCHEMA = Fields(
+    {
+        "disabled_collisions": Field(
+            ListOf(ListOf(String())), "[link_a, link_b, reason] pairs", required=True
+        )
+    },
+    name="disabled collisions",
+)
+
+
+class _At:
+    """Errors about a key of a validated mapping of one file: ``file:line (key.path)``."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def where(self, mapping: Any, key: Any, key_path: str) -> str:
+        return where(self.path, mapping, key, key_path)
+
+    def fail(self, mapping: Any, key: Any, key_path: str, message: str) -> InputError:
+        return InputError(message, where=self.where(mapping, key, key_path))
+
+
+def _unit(values: Sequence[float], at: _At, parent: Any, key: str, kp: str) -> tuple:
     """``values`` (finite) scaled to length 1; InputError for a zero (or nearly zero) vector.
 
     The vector is first divided by its largest component, so that the norm of a huge vector
@@ -324,121 +366,77 @@ def _unit(values: tuple[float, ...], reader: _Reader, parent: Any, key: str, kp:
     scaled = [v / largest for v in values] if largest > 0 else list(values)
     length = math.hypot(*scaled)  # between 1 and sqrt(3), unless the vector is zero
     if largest * length < 1e-9:  # the true norm (an overflow to inf is harmless here)
-        raise reader.fail(parent, key, kp, f"expected a non-zero direction, got {list(values)}")
+        raise at.fail(parent, key, kp, f"expected a non-zero direction, got {list(values)}")
     return tuple(v / length for v in scaled)
 
 
-def _read_end_effector(reader: _Reader, name: str, data: LineDict, kp: str) -> EndEffectorConfig:
-    reader.no_unknown_keys(data, _EE_KEYS, kp)
-    tool = reader.mapping(data, "tool_frame", f"{kp}.tool_frame")
-    reader.no_unknown_keys(tool, {"name", "xyz", "rpy"}, f"{kp}.tool_frame")
-    tool_frame = ToolFrameConfig(
-        name=reader.string(tool, "name", f"{kp}.tool_frame.name"),
-        xyz=reader.numbers(tool, "xyz", f"{kp}.tool_frame.xyz", 3),
-        rpy=reader.numbers(tool, "rpy", f"{kp}.tool_frame.rpy", 3)
-        if "rpy" in tool
-        else (0.0, 0.0, 0.0),
-    )
-    gripper_joints = reader.strings(data, "gripper_joints", f"{kp}.gripper_joints")
-    opened = reader.numbers(data, "open", f"{kp}.open", len(gripper_joints))
-    closed = reader.numbers(data, "closed", f"{kp}.closed", len(gripper_joints))
-    approach = (
-        _unit(
-            reader.numbers(data, "approach_axis", f"{kp}.approach_axis", 3),
-            reader,
-            data,
-            "approach_axis",
-            f"{kp}.approach_axis",
-        )
-        if "approach_axis" in data
-        else (0.0, 0.0, 1.0)
-    )
-    closing = (
-        _unit(
-            reader.numbers(data, "closing_axis", f"{kp}.closing_axis", 3),
-            reader,
-            data,
-            "closing_axis",
-            f"{kp}.closing_axis",
-        )
-        if "closing_axis" in data
-        else (0.0, 1.0, 0.0)
-    )
-    force = (
-        reader.number(data, "max_grasp_force", f"{kp}.max_grasp_force", positive=True)
-        if "max_grasp_force" in data
-        else 70.0
-    )
+def _end_effector(at: _At, name: str, data: LineDict, kp: str) -> EndEffectorConfig:
+    """An end effector from its validated mapping, with the checks between its keys."""
+    gripper_joints = tuple(data["gripper_joints"])
+    values = {}
+    for key in ("open", "closed"):
+        if len(data[key]) != len(gripper_joints):
+            raise at.fail(
+                data,
+                key,
+                f"{kp}.{key}",
+                f"expected {len(gripper_joints)} numbers (one per gripper joint), "
+                f"got {len(data[key])}",
+            )
+        values[key] = tuple(data[key])
+    tool = data["tool_frame"]
     return EndEffectorConfig(
         name=name,
-        group=reader.string(data, "group", f"{kp}.group"),
-        finger_contact=_read_finger_contact(reader, data, f"{kp}.finger_contact"),
-        width_table=_read_width_table(reader, data, f"{kp}.width_table", len(gripper_joints)),
-        parent_link=reader.string(data, "parent_link", f"{kp}.parent_link"),
-        tool_frame=tool_frame,
-        links=reader.strings(data, "links", f"{kp}.links") if "links" in data else (),
+        group=data["group"],
+        finger_contact=_finger_contact(at, data, f"{kp}.finger_contact"),
+        width_table=_width_table(at, data, f"{kp}.width_table", len(gripper_joints)),
+        parent_link=data["parent_link"],
+        tool_frame=ToolFrameConfig(tool["name"], tuple(tool["xyz"]), tuple(tool["rpy"])),
+        links=tuple(data["links"]),
         gripper_joints=gripper_joints,
-        open=opened,
-        closed=closed,
-        approach_axis=approach,  # type: ignore[arg-type]
-        closing_axis=closing,  # type: ignore[arg-type]
-        max_grasp_force=force,
+        open=values["open"],
+        closed=values["closed"],
+        approach_axis=_unit(
+            data["approach_axis"], at, data, "approach_axis", f"{kp}.approach_axis"
+        ),  # type: ignore[arg-type]
+        closing_axis=_unit(data["closing_axis"], at, data, "closing_axis", f"{kp}.closing_axis"),  # type: ignore[arg-type]
+        max_grasp_force=data["max_grasp_force"],
     )
 
 
-def _read_finger_contact(reader: _Reader, data: LineDict, kp: str) -> dict[str, float]:
-    """The ``finger_contact`` mapping: non-negative numbers, ``stiffness`` positive and given
-    together with ``damping``."""
-    if "finger_contact" not in data:
+def _finger_contact(at: _At, data: LineDict, kp: str) -> dict[str, float]:
+    """The given ``finger_contact`` values; ``stiffness`` comes with ``damping``."""
+    contact = data["finger_contact"]
+    if contact is None:
         return {}
-    contact = reader.mapping(data, "finger_contact", kp)
-    reader.no_unknown_keys(contact, set(FINGER_CONTACT_KEYS), kp)
-    values = {}
-    for key in contact:
-        value = reader.number(contact, key, f"{kp}.{key}", positive=key == "stiffness")
-        if value < 0:
-            raise reader.fail(contact, key, f"{kp}.{key}", f"expected a number >= 0, got {value}")
-        values[str(key)] = value
+    values = {key: contact[key] for key in FINGER_CONTACT_KEYS if contact[key] is not None}
     if ("stiffness" in values) != ("damping" in values):
         given = "stiffness" if "stiffness" in values else "damping"
-        raise reader.fail(
+        raise at.fail(
             data, "finger_contact", kp, f"{given} needs the other of stiffness and damping"
         )
     return values
 
 
-def _read_width_table(
-    reader: _Reader, data: LineDict, kp: str, joints: int
-) -> tuple[tuple[float, ...], ...]:
-    """The ``width_table`` rows ``[width, value per gripper joint]``: at least two, widths
-    (m, >= 0) strictly increasing."""
-    if "width_table" not in data:
-        return ()
+def _width_table(at: _At, data: LineDict, kp: str, joints: int) -> tuple[tuple[float, ...], ...]:
+    """The ``width_table`` rows ``[width, value per gripper joint]``: widths (m, >= 0)
+    strictly increasing."""
     rows = data["width_table"]
-    if not isinstance(rows, list) or len(rows) < 2:
-        raise reader.fail(
-            data, "width_table", kp, f"expected a list of at least two rows, got {rows!r}"
-        )
-    table = []
+    if rows is None:
+        return ()
+    table: list[tuple[float, ...]] = []
     for i, row in enumerate(rows):
         # a list has no line numbers: the errors name the key's line and the row's index
-        if (
-            not isinstance(row, list)
-            or len(row) != 1 + joints
-            or not all(
-                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                for v in row
-            )
-        ):
-            raise reader.fail(
+        if len(row) != 1 + joints:
+            raise at.fail(
                 data,
                 "width_table",
                 f"{kp}[{i}]",
                 f"expected [width, {', '.join(['joint value'] * joints)}] (numbers), got {row!r}",
             )
-        values = tuple(float(v) for v in row)
+        values = tuple(row)
         if values[0] < 0 or (table and values[0] <= table[-1][0]):
-            raise reader.fail(
+            raise at.fail(
                 data,
                 "width_table",
                 f"{kp}[{i}]",
@@ -449,48 +447,41 @@ def _read_width_table(
     return tuple(table)
 
 
-def _read_joint_values(
-    reader: _Reader, data: LineDict, kp: str, *, positive: bool = False
-) -> dict[str, float]:
-    return {
-        str(joint): reader.number(data, joint, f"{kp}.{joint}", positive=positive) for joint in data
-    }
+def _pairs(
+    at: _At, data: LineDict, lengths: tuple[int, ...], shape: str, default_reason: str
+) -> list[DisabledPair]:
+    """``data["disabled_collisions"]`` (lists of link names) as pairs; each entry has one of
+    ``lengths`` names (the third is the reason)."""
+    pairs = []
+    for i, entry in enumerate(data["disabled_collisions"]):
+        if len(entry) not in lengths:
+            raise at.fail(
+                data,
+                "disabled_collisions",
+                f"disabled_collisions[{i}]",
+                f"expected {shape}, got {entry!r}",
+            )
+        reason = entry[2] if len(entry) == 3 else default_reason
+        pairs.append(DisabledPair(entry[0], entry[1], reason))
+    return pairs
 
 
 def read_disabled_pairs(path: Path) -> tuple[DisabledPair, ...]:
     """Read a disabled-collisions file (as written by :mod:`tamp.core.self_collision`)."""
-    data = load_yaml(path)
-    reader = _Reader(path)
-    if not isinstance(data, dict) or "disabled_collisions" not in data:
-        raise InputError(f"{path}: expected a mapping with the key 'disabled_collisions'")
-    entries = data["disabled_collisions"] or []
-    if not isinstance(entries, list):
-        raise reader.fail(data, "disabled_collisions", "disabled_collisions", "expected a list")
-    pairs = []
-    for i, entry in enumerate(entries):
-        if not (
-            isinstance(entry, list) and len(entry) == 3 and all(isinstance(e, str) for e in entry)
-        ):
-            raise reader.fail(
-                data,
-                "disabled_collisions",
-                f"disabled_collisions[{i}]",
-                f"expected [link_a, link_b, reason], got {entry!r}",
-            )
-        pairs.append(DisabledPair(entry[0], entry[1], entry[2]))
-    return tuple(pairs)
+    data = validate(_DISABLED_PAIRS_SCHEMA, load_yaml(path), path)
+    return tuple(_pairs(_At(path), data, (3,), "[link_a, link_b, reason]", ""))
 
 
 def _default_group(
-    reader: _Reader, data: LineDict, groups: dict[str, tuple[str, ...]], ee_groups: set[str]
+    at: _At, data: LineDict, groups: dict[str, tuple[str, ...]], ee_groups: set[str]
 ) -> str:
     """The group named by ``default_group``; without the key, ``arm`` when there is one, else
     the only group that is no end effector's (or the first group when all are). InputError
     (at the key) when that is ambiguous."""
-    if "default_group" in data:
-        group = reader.string(data, "default_group", "default_group")
+    group = data["default_group"]
+    if group is not None:
         if group not in groups:
-            raise reader.fail(
+            raise at.fail(
                 data,
                 "default_group",
                 "default_group",
@@ -504,7 +495,7 @@ def _default_group(
         return candidates[0]
     if not candidates:  # a gripper alone: its own group is all there is
         return next(iter(groups))
-    raise reader.fail(
+    raise at.fail(
         data,
         "groups",
         "default_group",
@@ -513,155 +504,118 @@ def _default_group(
     )
 
 
+def robot_config_json_schema() -> dict[str, Any]:
+    """The JSON Schema of a robot config file (for YAML editors)."""
+    return json_schema(
+        ROBOT_CONFIG_SCHEMA, title="tamp robot config", schema_id="tamp-robot-config"
+    )
+
+
 def load_robot_config(
     path_or_name: str | Path, *, where: str | None = None, missing_pairs_ok: bool = False
 ) -> RobotConfig:
     """Load a robot config from a YAML file, or a built-in robot by name (``"panda"``).
 
-    Raises :class:`~tamp.errors.InputError` naming file, line and key for a missing key, a value
-    of the wrong type, an unknown key, or a URDF / package folder / disabled-collisions file that
-    does not exist (``missing_pairs_ok`` lets the last one be absent: ``tamp robot
-    self-collisions`` is about to write it). Joint and
-    link names are checked against the URDF later, by :class:`~tamp.core.robot_model.RobotModel`.
-    An unknown built-in name or a missing config file is reported at ``where``, the place
+    Validated by :data:`ROBOT_CONFIG_SCHEMA` (``tamp.core.schema``, as task specs are): raises
+    :class:`~tamp.errors.InputError` naming file, line and key for a missing key, a value of the
+    wrong type, an unknown key (with the nearest known one), or a URDF / package folder /
+    disabled-collisions file that does not exist (``missing_pairs_ok`` lets the last one be
+    absent: ``tamp robot self-collisions`` is about to write it). Joint and link names are
+    checked against the URDF later, by :class:`~tamp.core.robot_model.RobotModel`. An unknown
+    built-in name or a missing config file is reported at ``where``, the place
     (``task.yaml:5 (robot)``) that asked for the robot, when the caller gives it.
     """
     path = robot_config_path(path_or_name, where=where)
-    data = load_yaml(path)
-    reader = _Reader(path)
-    if not isinstance(data, dict):
+    raw = load_yaml(path)
+    if not isinstance(raw, dict):
         raise InputError(f"{path}: expected a mapping at the top level")
-    reader.no_unknown_keys(data, _TOP_KEYS, "")
+    data = validate(ROBOT_CONFIG_SCHEMA, raw, path)
+    at = _At(path)
     base = path.parent
-    name = reader.string(data, "name", "name")
 
-    urdf = resolve_path(
-        reader.string(data, "urdf", "urdf"), base, where=reader.at(data, "urdf", "urdf")
-    )
+    urdf = resolve_path(data["urdf"], base, where=at.where(data, "urdf", "urdf"))
     if not is_file(urdf):
-        raise reader.fail(data, "urdf", "urdf", f"URDF file not found: {urdf}")
+        raise at.fail(data, "urdf", "urdf", f"URDF file not found: {urdf}")
     package_dirs = []
-    if "package_dirs" in data:
-        for entry in reader.strings(data, "package_dirs", "package_dirs"):
-            folder = resolve_path(
-                entry, base, where=reader.at(data, "package_dirs", "package_dirs")
-            )
+    if data["package_dirs"] is not None:
+        for entry in data["package_dirs"]:
+            folder = resolve_path(entry, base, where=at.where(data, "package_dirs", "package_dirs"))
             if not is_dir(folder):
-                raise reader.fail(
-                    data, "package_dirs", "package_dirs", f"folder not found: {folder}"
-                )
+                raise at.fail(data, "package_dirs", "package_dirs", f"folder not found: {folder}")
             package_dirs.append(folder)
     else:
         package_dirs.append(urdf.parent)
 
-    groups_data = reader.mapping(data, "groups", "groups")
-    groups = {str(g): reader.strings(groups_data, g, f"groups.{g}") for g in groups_data}
+    groups = {str(g): tuple(joints) for g, joints in data["groups"].items()}
     if not groups:
-        raise reader.fail(data, "groups", "groups", "expected at least one joint group")
+        raise at.fail(data, "groups", "groups", "expected at least one joint group")
 
-    ee_data = reader.mapping(data, "end_effectors", "end_effectors", required=False)
     end_effectors = {}
-    for ee_name in ee_data:
-        entry = reader.mapping(ee_data, ee_name, f"end_effectors.{ee_name}")
-        ee = _read_end_effector(reader, str(ee_name), entry, f"end_effectors.{ee_name}")
+    ee_data = data["end_effectors"]
+    for ee_name, entry in ee_data.items():
+        kp = f"end_effectors.{ee_name}"
+        ee = _end_effector(at, str(ee_name), entry, kp)
         if ee.group not in groups:
-            raise reader.fail(
+            raise at.fail(
                 entry,
                 "group",
-                f"end_effectors.{ee_name}.group",
+                f"{kp}.group",
                 f"unknown group {ee.group!r}; groups: {', '.join(groups)}",
             )
         end_effectors[str(ee_name)] = ee
 
-    poses_data = reader.mapping(data, "named_poses", "named_poses", required=False)
-    named_poses = {
-        str(p): _read_joint_values(
-            reader, reader.mapping(poses_data, p, f"named_poses.{p}"), f"named_poses.{p}"
-        )
-        for p in poses_data
-    }
-    velocity = _read_joint_values(
-        reader,
-        reader.mapping(data, "velocity_limits", "velocity_limits", required=False),
-        "velocity_limits",
-        positive=True,
-    )
-    acceleration = _read_joint_values(
-        reader,
-        reader.mapping(data, "acceleration_limits", "acceleration_limits", required=False),
-        "acceleration_limits",
-        positive=True,
-    )
     position_limits: dict[str, tuple[float, float]] = {}
-    limits_data = reader.mapping(data, "position_limits", "position_limits", required=False)
-    for joint in limits_data:
-        lo, hi = reader.numbers(limits_data, joint, f"position_limits.{joint}", 2)
+    limits_data = data["position_limits"]
+    for joint, (lo, hi) in limits_data.items():
         if not lo < hi:
-            raise reader.fail(
+            raise at.fail(
                 limits_data,
                 joint,
                 f"position_limits.{joint}",
                 f"lower {lo} is not below upper {hi}",
             )
         position_limits[str(joint)] = (lo, hi)
-    fixed = _read_joint_values(
-        reader, reader.mapping(data, "fixed_joints", "fixed_joints", required=False), "fixed_joints"
-    )
 
     disabled: list[DisabledPair] = []
     disabled_file = None
-    if "disabled_collisions_file" in data:
-        key = "disabled_collisions_file"
-        disabled_file = resolve_path(
-            reader.string(data, key, key), base, where=reader.at(data, key, key)
-        )
+    key = "disabled_collisions_file"
+    if data[key] is not None:
+        disabled_file = resolve_path(data[key], base, where=at.where(data, key, key))
         if is_file(disabled_file):
             disabled.extend(read_disabled_pairs(disabled_file))
         elif not missing_pairs_ok:
-            raise reader.fail(
+            raise at.fail(
                 data,
                 key,
                 key,
                 f"file not found: {disabled_file} (generate it with: tamp robot "
                 f"self-collisions {command_argument(path)})",
             )
-    if "disabled_collisions" in data:
-        entries = data["disabled_collisions"] or []
-        if not isinstance(entries, list):
-            raise reader.fail(data, "disabled_collisions", "disabled_collisions", "expected a list")
-        for i, entry in enumerate(entries):
-            if not (
-                isinstance(entry, list)
-                and len(entry) in (2, 3)
-                and all(isinstance(e, str) for e in entry)
-            ):
-                raise reader.fail(
-                    data,
-                    "disabled_collisions",
-                    f"disabled_collisions[{i}]",
-                    f"expected [link_a, link_b] or [link_a, link_b, reason], got {entry!r}",
-                )
-            disabled.append(
-                DisabledPair(entry[0], entry[1], entry[2] if len(entry) == 3 else "user")
-            )
+    disabled.extend(
+        _pairs(at, data, (2, 3), "[link_a, link_b] or [link_a, link_b, reason]", "user")
+    )
+
+    def joint_values(key: str) -> dict[str, float]:
+        return {str(joint): value for joint, value in data[key].items()}
 
     return RobotConfig(
-        name=name,
+        name=data["name"],
         source=path,
         urdf=urdf,
         package_dirs=tuple(package_dirs),
         groups=groups,
         end_effectors=end_effectors,
-        named_poses=named_poses,
-        velocity_limits=velocity,
-        acceleration_limits=acceleration,
+        named_poses={
+            str(p): {str(j): v for j, v in values.items()}
+            for p, values in data["named_poses"].items()
+        },
+        velocity_limits=joint_values("velocity_limits"),
+        acceleration_limits=joint_values("acceleration_limits"),
         position_limits=position_limits,
-        fixed_joints=fixed,
+        fixed_joints=joint_values("fixed_joints"),
         disabled_collisions_file=disabled_file,
         disabled_collisions=tuple(disabled),
-        default_group=_default_group(
-            reader, data, groups, {ee.group for ee in end_effectors.values()}
-        ),
+        default_group=_default_group(at, data, groups, {ee.group for ee in end_effectors.values()}),
     )
 
 

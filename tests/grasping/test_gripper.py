@@ -144,7 +144,7 @@ def test_a_gripper_closing_by_a_joint_value_per_width(
     [
         ("    width_table: [[0.05, 0.0, 0.0], [0.01, 0.05, 0.05]]\n", "strictly increasing"),
         ("    width_table: [[0.0, 0.0], [0.1, 0.05, 0.05]]\n", r"width_table\[0\]"),
-        ("    width_table: [[0.0, 0.0, 0.0]]\n", "at least two rows"),
+        ("    width_table: [[0.0, 0.0, 0.0]]\n", "at least 2 item"),
         ("    finger_contact: {stiffness: 30000.0}\n", "needs the other"),
         ("    finger_contact: {lateral_friction: -1.0}\n", ">= 0"),
         ("    finger_contact: {stifness: 30000.0}\n", "stifness"),

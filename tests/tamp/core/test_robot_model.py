@@ -101,10 +101,12 @@ def test_unknown_joint_in_a_group_is_refused(tmp_path: Path) -> None:
 
 
 def test_unknown_config_key_is_refused_with_its_line(tmp_path: Path) -> None:
-    """A misspelt top-level key is refused with the file, its line and the expected keys."""
+    """A misspelt top-level key is refused with the file, its line and the nearest known key."""
     text = PANDA_YAML.read_text() + "\nvelocity_limit: {}\n"
     config = _copy_config(tmp_path, text)
-    with pytest.raises(InputError, match=r"robot.yaml:\d+ \(velocity_limit\).*expected one of"):
+    with pytest.raises(
+        InputError, match=r"robot.yaml:\d+ \(velocity_limit\).*did you mean 'velocity_limits'"
+    ):
         load_robot_config(config)
 
 
@@ -163,3 +165,17 @@ def test_a_negative_box_size_in_yaml_points_at_the_size_line(tmp_path: Path) -> 
         messages.append(str(caught.value).split(": ")[0])
 
     assert ["tool.yaml:3 (shapes[0].size)", "tool.yaml:4 (shapes[1].type)"] == messages
+
+
+def test_the_robot_config_reference_is_generated_from_the_schema() -> None:
+    """docs/robot_config.md holds the reference the schema makes today, and the JSON Schema
+    knows every top-level key the loader reads."""
+    from tamp.core.robot_config import ROBOT_CONFIG_SCHEMA, robot_config_json_schema
+    from tamp.core.schema import markdown_reference
+
+    docs = (Path(__file__).resolve().parents[3] / "docs" / "robot_config.md").read_text()
+    schema = robot_config_json_schema()
+
+    assert markdown_reference(ROBOT_CONFIG_SCHEMA) in docs
+    assert {"name", "urdf", "groups"} == set(schema["required"])
+    assert set(ROBOT_CONFIG_SCHEMA.fields) == set(schema["properties"])

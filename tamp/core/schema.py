@@ -1,6 +1,7 @@
-"""A small declarative schema for YAML files read with line numbers, and the three things made
-from one schema: the validation (errors naming file, line and key path), the JSON Schema that
-YAML editors use for completion, and the key-by-key reference page of the docs.
+"""A small declarative schema for YAML files read with line numbers (task specs, robot configs),
+and the three things made from one schema: the validation (errors naming file, line and key
+path), the JSON Schema that YAML editors use for completion, and the key-by-key reference page
+of the docs.
 
 Why our own rather than ``jsonschema``: its errors know a JSON pointer but not the line of the
 YAML file, and a nearest-key suggestion ("frictoin: did you mean friction?") needs the list of
@@ -193,16 +194,20 @@ class Integer(Node):
 
 @dataclass(frozen=True)
 class String(Node):
-    """A string, optionally one of ``enum`` or matching ``pattern``."""
+    """A string, optionally one of ``enum`` or matching ``pattern``; ``non_empty`` refuses
+    ``""``."""
 
     enum: tuple[str, ...] | None = None
     pattern: str | None = None
     description: str = ""
     unit: str = ""
+    non_empty: bool = False
 
     def check(self, value: Any, ctx: _Context, key_path: str, line: int) -> str:
         if not isinstance(value, str):
             raise ctx.error(f"expected a string, got {_kind(value)} {_show(value)}", key_path, line)
+        if self.non_empty and not value:
+            raise ctx.error("expected a non-empty string", key_path, line)
         if self.enum is not None and value not in self.enum:
             near = difflib.get_close_matches(value, self.enum, n=1)
             hint = f"; did you mean {near[0]!r}?" if near else ""
@@ -220,6 +225,8 @@ class String(Node):
 
     def json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"type": "string"}
+        if self.non_empty:
+            out["minLength"] = 1
         if self.enum is not None:
             out["enum"] = list(self.enum)
         if self.pattern is not None:
