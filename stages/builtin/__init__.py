@@ -23,6 +23,7 @@ from stages.builtin.move_relative import MoveRelative as MoveRelative
 from stages.builtin.move_to import MoveTo as MoveTo
 from stages.builtin.pick import GRASP_PROPERTIES as GRASP_PROPERTIES
 from stages.builtin.pick import Pick as Pick
+from stages.builtin.pick_place_base import PickPlaceBase as PickPlaceBase
 from stages.builtin.place import Place as Place
 from stages.builtin.pour import Pour as Pour
 from stages.solvers import CartesianPlanner as CartesianPlanner
@@ -46,6 +47,7 @@ __all__ = [
     "MoveRelative",
     "MoveTo",
     "Pick",
+    "PickPlaceBase",
     "Place",
     "Pour",
     "SamplingPlanner",

@@ -5,30 +5,19 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from stages.builtin._common import (
-    as_names,
-    declare_object_properties,
-    resolve_eef,
-    resolve_robot,
-)
-from stages.builtin.compute_ik import ComputeIK
+from stages.builtin._common import as_names
 from stages.builtin.generate_grasp_pose import GenerateGraspPose
-from stages.builtin.gripper import Gripper
 from stages.builtin.modify_scene import ModifyScene
-from stages.builtin.move_relative import MoveRelative
-from stages.container import SerialContainer
-from stages.solvers import CartesianPlanner, JointInterpolationPlanner, Solver
+from stages.builtin.pick_place_base import GRASP_PROPERTIES, PickPlaceBase
+from stages.solvers import CartesianPlanner, Solver
 from stages.stage import Stage
 from tamp.core.robot_model import RobotModel
 from tamp.errors import InputError
 
 __all__ = ["GRASP_PROPERTIES", "Pick"]
 
-#: Properties the grasp generator puts on its states and the pick's stages carry on.
-GRASP_PROPERTIES = ("object", "grasp", "target_pose")
 
-
-class Pick(SerialContainer):
+class Pick(PickPlaceBase):
     """Picks up ``object`` (MTC's Pick): a serial container of
 
     1. ``approach object``: :class:`MoveRelative` along the tool's approach axis
@@ -80,22 +69,19 @@ class Pick(SerialContainer):
         eef: str | None = None,
         **options: Any,
     ) -> None:
-        super().__init__(name, **options)
-        declare_object_properties(self, "pick", object, robot, eef)
+        super().__init__(
+            name,
+            object=object,
+            cartesian=cartesian,
+            gripper_solver=gripper_solver,
+            robot=robot,
+            eef=eef,
+            **options,
+        )
         supports = () if support is None else as_names(support, "support")
-        cartesian = CartesianPlanner() if cartesian is None else cartesian
         fwd = GRASP_PROPERTIES
-
-        # None: the end effector's approach axis, known once the robot is (see init)
-        self._approach_from_config = approach_direction is None
-        self.approach = MoveRelative(
-            "approach object",
-            (0.0, 0.0, 1.0) if approach_direction is None else approach_direction,
-            reference="frame",
-            min_distance=approach_min_distance,
-            max_distance=approach_max_distance,
-            solver=cartesian,
-            forwarded_properties=fwd,
+        self.approach = self._axis_move(
+            "approach object", approach_direction, 1.0, approach_min_distance, approach_max_distance
         )
         if grasp_generator is None:
             grasp_generator = GenerateGraspPose(
@@ -104,30 +90,17 @@ class Pick(SerialContainer):
         elif grasp_options:
             raise InputError(f"Pick {name!r}: grasp_options go with the default generator only")
         self.generator = grasp_generator
-        self.grasp_ik = ComputeIK(
-            "grasp pose IK",
-            grasp_generator,
-            max_ik_solutions=max_ik_solutions,
-            min_solution_distance=min_solution_distance,
-            forwarded_properties=fwd,
+        self.grasp_ik = self._ik(
+            "grasp pose IK", grasp_generator, max_ik_solutions, min_solution_distance
         )
         self.allow_contact = ModifyScene("allow contact", forwarded_properties=fwd)
         self.allow_contact.allow_collisions(object)  # the end effector's links
         if supports:
             self.allow_contact.allow_collisions(object, supports)
-        self.close = Gripper(
-            "close gripper", "close", solver=gripper_solver or JointInterpolationPlanner(),
-            forwarded_properties=fwd,
-        )  # fmt: skip
+        self.close = self._gripper("close gripper", "close")
         self.attach = ModifyScene("attach object", forwarded_properties=fwd).attach(object)
-        self.lift = MoveRelative(
-            "lift object",
-            lift_direction,
-            reference="world",
-            min_distance=lift_min_distance,
-            max_distance=lift_max_distance,
-            solver=cartesian,
-            forwarded_properties=fwd,
+        self.lift = self._move(
+            "lift object", lift_direction, "world", lift_min_distance, lift_max_distance
         )
         self.forbid_support: ModifyScene | None = None
         stages: list[Stage] = [
@@ -154,10 +127,7 @@ class Pick(SerialContainer):
     ) -> Pick:
         """The approach: ``direction`` in the tool frame (``reference="frame"``) or the world,
         between ``min_distance`` and ``max_distance`` m (MTC's setApproachMotion)."""
-        self._approach_from_config = False
-        self.approach.set_motion(
-            direction, reference=reference, min_distance=min_distance, max_distance=max_distance
-        )
+        self._set_motion(self.approach, direction, min_distance, max_distance, reference)
         return self
 
     def set_lift_motion(
@@ -170,18 +140,5 @@ class Pick(SerialContainer):
     ) -> Pick:
         """The lift: ``direction`` in the world (default) or the tool frame, between
         ``min_distance`` and ``max_distance`` m (MTC's setLiftMotion)."""
-        self.lift.set_motion(
-            direction, reference=reference, min_distance=min_distance, max_distance=max_distance
-        )
-        return self
-
-    def init(self) -> None:
-        super().init()
-        if self._approach_from_config:  # runs before the children's init
-            axis = resolve_eef(self, resolve_robot(self)).approach_axis
-            self.approach.properties["direction"] = tuple(float(v) for v in axis)
-
-    def set_monitored_stage(self, stage: Stage) -> Pick:
-        """The stage whose end states the grasp generator starts from."""
-        self.generator.monitored = stage  # type: ignore[attr-defined]
+        self._set_motion(self.lift, direction, min_distance, max_distance, reference)
         return self

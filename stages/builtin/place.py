@@ -7,21 +7,12 @@ from typing import Any
 
 import numpy as np
 
-from stages.builtin._common import (
-    as_names,
-    declare_object_properties,
-    resolve_eef,
-    resolve_robot,
-)
-from stages.builtin.compute_ik import ComputeIK
+from stages.builtin._common import as_names
 from stages.builtin.generate_place_pose import GeneratePlacePose
-from stages.builtin.gripper import Gripper
 from stages.builtin.modify_scene import ModifyScene
-from stages.builtin.move_relative import MoveRelative
-from stages.builtin.pick import GRASP_PROPERTIES
-from stages.container import SerialContainer
+from stages.builtin.pick_place_base import GRASP_PROPERTIES, PickPlaceBase
 from stages.controller import Controller
-from stages.solvers import CartesianPlanner, JointInterpolationPlanner, Solver
+from stages.solvers import CartesianPlanner, Solver
 from stages.stage import Stage
 from tamp.core.robot_model import RobotModel
 
@@ -33,7 +24,7 @@ __all__ = ["LOWER_CONTROLLER", "Place"]
 LOWER_CONTROLLER = Controller.compliant(stiffness=400.0, damping=20.0)
 
 
-class Place(SerialContainer):
+class Place(PickPlaceBase):
     """Places the held ``object`` (MTC's Place): a serial container of
 
     1. ``lower object``: :class:`MoveRelative` along ``lower_direction`` (world, default
@@ -89,22 +80,25 @@ class Place(SerialContainer):
         eef: str | None = None,
         **options: Any,
     ) -> None:
-        super().__init__(name, **options)
-        declare_object_properties(self, "place", object, robot, eef)
+        super().__init__(
+            name,
+            object=object,
+            cartesian=cartesian,
+            gripper_solver=gripper_solver,
+            robot=robot,
+            eef=eef,
+            **options,
+        )
         if support is not None:
             as_names(support, "support")
-        cartesian = CartesianPlanner() if cartesian is None else cartesian
         fwd = GRASP_PROPERTIES
-
-        self.lower = MoveRelative(
+        self.lower = self._move(
             "lower object",
             lower_direction,
-            reference="world",
-            min_distance=lower_min_distance,
-            max_distance=lower_max_distance,
-            solver=cartesian,
+            "world",
+            lower_min_distance,
+            lower_max_distance,
             controller=lower_controller,
-            forwarded_properties=fwd,
         )
         if place_generator is None:
             place_generator = GeneratePlacePose(
@@ -120,30 +114,16 @@ class Place(SerialContainer):
                 forwarded_properties=("grasp",),
             )
         self.generator = place_generator
-        self.place_ik = ComputeIK(
-            "place pose IK",
-            place_generator,
-            max_ik_solutions=max_ik_solutions,
-            min_solution_distance=min_solution_distance,
-            forwarded_properties=fwd,
+        self.place_ik = self._ik(
+            "place pose IK", place_generator, max_ik_solutions, min_solution_distance
         )
-        self.open = Gripper(
-            "open gripper", "open", solver=gripper_solver or JointInterpolationPlanner(),
-            forwarded_properties=fwd,
-        )  # fmt: skip
+        self.open = self._gripper("open gripper", "open")
         self.forbid_contact = ModifyScene("forbid contact", forwarded_properties=fwd)
         self.forbid_contact.forbid_collisions(object)
         self.detach = ModifyScene("detach object", forwarded_properties=fwd).detach(object)
         # None: back out along the end effector's approach axis, known once the robot is
-        self._retreat_from_config = retreat_direction is None
-        self.retreat = MoveRelative(
-            "retreat",
-            (0.0, 0.0, -1.0) if retreat_direction is None else retreat_direction,
-            reference="frame",
-            min_distance=retreat_min_distance,
-            max_distance=retreat_max_distance,
-            solver=cartesian,
-            forwarded_properties=fwd,
+        self.retreat = self._axis_move(
+            "retreat", retreat_direction, -1.0, retreat_min_distance, retreat_max_distance
         )
         self.add(
             self.lower, self.place_ik, self.open, self.forbid_contact, self.detach, self.retreat
@@ -158,9 +138,7 @@ class Place(SerialContainer):
         reference: str = "world",
     ) -> Place:
         """The lowering onto the support (MTC's setPlaceMotion)."""
-        self.lower.set_motion(
-            direction, reference=reference, min_distance=min_distance, max_distance=max_distance
-        )
+        self._set_motion(self.lower, direction, min_distance, max_distance, reference)
         return self
 
     def set_retreat_motion(
@@ -172,19 +150,5 @@ class Place(SerialContainer):
         reference: str = "frame",
     ) -> Place:
         """The retreat after releasing (MTC's setRetractMotion)."""
-        self._retreat_from_config = False
-        self.retreat.set_motion(
-            direction, reference=reference, min_distance=min_distance, max_distance=max_distance
-        )
-        return self
-
-    def init(self) -> None:
-        super().init()
-        if self._retreat_from_config:  # runs before the children's init
-            axis = resolve_eef(self, resolve_robot(self)).approach_axis
-            self.retreat.properties["direction"] = tuple(-float(v) for v in axis)
-
-    def set_monitored_stage(self, stage: Stage) -> Place:
-        """The stage whose end states the place generator starts from (usually the pick)."""
-        self.generator.monitored = stage  # type: ignore[attr-defined]
+        self._set_motion(self.retreat, direction, min_distance, max_distance, reference)
         return self
