@@ -37,7 +37,7 @@ import hashlib
 import logging
 import pickle
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, is_dataclass
 from time import perf_counter, process_time
 from typing import Any
 
@@ -73,8 +73,28 @@ class MotionInputs:
             group,
             np.ascontiguousarray(state.q, dtype=float).tobytes(),
             repr(state.scene.collision_signature()).encode(),
-            pickle.dumps((goal, options), protocol=5),
+            _value_bytes((goal, options)),
         )
+
+
+def _value_bytes(value: Any) -> bytes:
+    """``value`` (a goal and the solver's options) as bytes that do not depend on where its
+    classes live: a dataclass by its class name and fields, an array by its dtype, shape and
+    bytes, tuples and lists item by item, numbers and strings by ``repr``. (Pickled bytes
+    name the module, so moving a class would change every job's seed.) Anything else is
+    pickled."""
+    if is_dataclass(value) and not isinstance(value, type):
+        parts = [type(value).__name__.encode()]
+        parts += [_value_bytes(getattr(value, f.name)) for f in fields(value)]
+        return b"D(" + b",".join(parts) + b")"
+    if isinstance(value, np.ndarray):
+        array = np.ascontiguousarray(value)
+        return b"A" + f"{array.dtype.str}{array.shape}".encode() + array.tobytes()
+    if isinstance(value, tuple | list):
+        return b"T(" + b",".join(_value_bytes(v) for v in value) + b")"
+    if value is None or isinstance(value, bool | int | float | str):
+        return repr(value).encode()
+    return pickle.dumps(value, protocol=5)
 
 
 def job_identity(task_seed: int, stage_id: int, inputs: MotionInputs) -> tuple[bytes, int]:

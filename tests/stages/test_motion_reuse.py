@@ -90,3 +90,28 @@ def test_a_failure_is_not_kept():
     )
 
     assert reuse.get(b"k") is None and 0 == reuse.kept
+
+
+def test_the_motion_keys_do_not_depend_on_where_the_goal_classes_live() -> None:
+    """A solver call's key (and so its job seed) is made from the goal's class name and
+    values, not its pickle: moving a goal class to another module leaves every seed as it
+    was; other values give other keys."""
+    from stages.solvers import JointGoal, RelativeGoal
+    from stages.stage_jobs import MotionInputs
+
+    class _State:
+        def __init__(self, q):
+            self.q = np.asarray(q, dtype=float)
+            self.scene = Scene([])
+
+    a = MotionInputs.of(_State([0.0, 1.0]), JointGoal(np.array([1.0, 2.0])), "arm", ())
+    b = MotionInputs.of(_State([0.0, 1.0]), JointGoal(np.array([1.0, 2.0])), "arm", ())
+    c = MotionInputs.of(_State([0.0, 1.0]), JointGoal(np.array([1.0, 2.5])), "arm", ())
+    d = MotionInputs.of(
+        _State([0.0, 1.0]), RelativeGoal("tool", (0, 0, 1), 0.1), "arm", (("min_fraction", 0.5),)
+    )
+
+    assert a == b
+    assert a.goal_options != c.goal_options
+    assert b"stages" not in a.goal_options and b"stages" not in d.goal_options
+    assert b"JointGoal" in a.goal_options and b"RelativeGoal" in d.goal_options
