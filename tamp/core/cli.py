@@ -16,6 +16,7 @@ import json
 import sys
 from pathlib import Path
 
+from tamp.core.collision.self_collision import compute_disabled_pairs, write_disabled_pairs
 from tamp.core.robot_config import (
     ROBOT_CONFIG_SCHEMA,
     builtin_robots,
@@ -25,7 +26,6 @@ from tamp.core.robot_config import (
 )
 from tamp.core.robot_model import RobotModel
 from tamp.core.schema import markdown_reference
-from tamp.core.self_collision import compute_disabled_pairs, write_disabled_pairs
 
 
 def main(argv: list[str]) -> int:

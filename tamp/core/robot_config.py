@@ -467,7 +467,7 @@ def _pairs(
 
 
 def read_disabled_pairs(path: Path) -> tuple[DisabledPair, ...]:
-    """Read a disabled-collisions file (as written by :mod:`tamp.core.self_collision`)."""
+    """Read a disabled-collisions file (as written by :mod:`tamp.core.collision.self_collision`)."""
     data = validate(_DISABLED_PAIRS_SCHEMA, load_yaml(path), path)
     return tuple(_pairs(_At(path), data, (3,), "[link_a, link_b, reason]", ""))
 

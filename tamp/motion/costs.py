@@ -20,10 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
+from tamp.core.collision.signed_distance import distance_model_for
 from tamp.core.kinematics import frame_poses_batch
 from tamp.core.robot_model import RobotModel
 from tamp.errors import InputError
-from tamp.motion.signed_distance import distance_model_for
 from tamp.motion.trajectory import JointTrajectory
 
 __all__ = [
@@ -171,7 +171,7 @@ def clearance(
     samples. ``include_self=False`` counts only distances to world objects. ``cutoff`` (m)
     stops looking beyond that distance (the result is then ``inf``), which is faster when only
     "is the clearance at least c?" matters. Distances come from coal through
-    :mod:`tamp.motion.signed_distance` (minus the checker's padding).
+    :mod:`tamp.core.collision.signed_distance` (minus the checker's padding).
     """
     Q, segment, fraction = path_states(checker, path, resolution)
     model = distance_model_for(checker)

@@ -9,12 +9,12 @@ paper "Motion planning with sequential convex optimization and convex collision 
 - the variables are the interior waypoints' joints of ``group`` (the other joints keep their
   values from the input path); the objective is the sum of squared joint steps (plus,
   optionally, squared second differences: a discrete acceleration);
-- collision avoidance is the l1 penalty ``μ Σ max(0, r − d)`` over the signed distances ``d``
-  (coal, :mod:`tamp.motion.signed_distance`) of the pairs closer than ``r + check_distance`` at
+- collision avoidance is the l1 penalty ``μ Σ max(0, r − d)`` over the signed distances ``d`` (coal,
+  :mod:`tamp.core.collision.signed_distance`) of the pairs closer than ``r + check_distance`` at
   every free waypoint and at points inside every segment, each linearised with the pinocchio
   Jacobian of the robot's nearest point (``d ≈ d₀ + ∇d·Δq``); ``r`` is ``margin`` plus a small
-  buffer, and never more than the start's and goal's own clearance (fixed ends that are closer
-  than the margin cannot be moved away);
+  buffer, and never more than the start's and goal's own clearance (fixed ends that are closer than
+  the margin cannot be moved away);
 - each convex subproblem is a QP inside a box trust region, solved by casadi's ``conic``
   interface (DAQP, a dense dual active-set solver, by default, the fastest on these QPs; OSQP
   when DAQP gives up; HiGHS, qpOASES or IPOPT on request; pinocchio cannot be differentiated
@@ -46,9 +46,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
+from tamp.core.collision.signed_distance import Contacts, SignedDistanceModel, distance_model_for
 from tamp.errors import InputError
 from tamp.motion.costs import clearance, joint_path_length
-from tamp.motion.signed_distance import Contacts, SignedDistanceModel, distance_model_for
 
 __all__ = ["QP_SOLVERS", "TrajOptOptions", "TrajOptResult", "optimize_path"]
 

@@ -5,8 +5,9 @@
   attached objects and of obstacles, each in the geometry's own frame (m). The robot's are kept
   on disk across processes (:func:`load_or_build_robot_spheres`), keyed by everything they
   depend on.
-- Exact shapes for the compiled GJK (:mod:`tamp.core.gjk_kernels`): polytopes (convex hulls of
-  meshes, with their edge graphs), cylinders and boxes, packed by :func:`pack_exact_shapes`.
+- Exact shapes for the compiled GJK (:mod:`tamp.core.collision.gjk_kernels`): polytopes (convex
+  hulls of meshes, with their edge graphs), cylinders and boxes, packed by
+  :func:`pack_exact_shapes`.
 
 Used by :func:`tamp.core.collision.compile_world`.
 """
@@ -22,11 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tamp.core import gjk_kernels as gjk
+from tamp.core.collision import gjk_kernels as gjk
 from tamp.core.collision import kernels
-from tamp.core.robot_model import RobotModel
-from tamp.core.shapes import Box, Cylinder, Shape, Sphere, load_mesh_vertices
-from tamp.core.sphere_model import (
+from tamp.core.collision.sphere_model import (
     SphereSet,
     SphereTree,
     load_sphere_models,
@@ -34,6 +33,8 @@ from tamp.core.sphere_model import (
     sphere_cache_path,
     sphere_model_of_points,
 )
+from tamp.core.robot_model import RobotModel
+from tamp.core.shapes import Box, Cylinder, Shape, Sphere, load_mesh_vertices
 from tamp.errors import InputError
 
 __all__ = [
@@ -156,14 +157,14 @@ def build_robot_spheres(
 
 @functools.cache
 def sphere_sources() -> str:
-    """The code the robot's sphere models come from: :mod:`tamp.core.sphere_model`, the
+    """The code the robot's sphere models come from: :mod:`tamp.core.collision.sphere_model`, the
     functions here that call it, and the numpy and scipy (qhull) versions; read once per
     process."""
     import inspect
 
     import scipy
 
-    from tamp.core import sphere_model
+    from tamp.core.collision import sphere_model
 
     parts = [Path(sphere_model.__file__).read_text(encoding="utf-8")]
     for function in (build_robot_spheres, shape_spheres, _cylinder_points):
@@ -191,8 +192,8 @@ def load_or_build_robot_spheres(
     robot: RobotModel, folder: Path | None = None
 ) -> tuple[tuple[SphereTree, SphereSet], ...]:
     """:func:`build_robot_spheres` of ``robot``, read from ``folder`` (by default
-    :func:`~tamp.core.sphere_model.sphere_cache_path`) when built before from the same inputs
-    by the same code, else built and stored there. A cache that cannot be read or written
+    :func:`~tamp.core.collision.sphere_model.sphere_cache_path`) when built before from the same
+    inputs by the same code, else built and stored there. A cache that cannot be read or written
     (damaged, a read-only folder) is rebuilt or skipped with a debug message, never an error:
     building takes about 3 s for the Panda, reading a few milliseconds."""
     inputs = robot_sphere_inputs(robot)

@@ -63,8 +63,8 @@ import numba as nb
 import numpy as np
 
 from tamp.core import fk_kernels as fk
-from tamp.core import gjk_kernels as gk
 from tamp.core import jit_cache
+from tamp.core.collision import gjk_kernels as gk
 from tamp.core.fk_kernels import joint_poses, world_axis
 
 __all__ = [
@@ -1225,7 +1225,7 @@ _EXACT_FLOAT_FIELDS = ("gverts", "b_gpose", "b_gparam", "overts", "o_gpose", "o_
 
 
 def pack_exact(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Pack the exact shapes for the compiled GJK (:mod:`tamp.core.gjk_kernels`).
+    """Pack the exact shapes for the compiled GJK (:mod:`tamp.core.collision.gjk_kernels`).
 
     Bodies (B): ``b_gkind`` (polytope, cylinder or box), ``b_gvert`` (B+1) offsets into
     ``gverts`` (polytope vertices in the body's geometry frame), ``b_gpose`` (B, 12) the

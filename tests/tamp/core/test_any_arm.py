@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tamp.core.collision.self_collision import SelfCollisionReport, write_disabled_pairs
 from tamp.core.robot_config import builtin_robots, command_argument, load_robot_config
 from tamp.core.robot_model import RobotModel, load_robot
-from tamp.core.self_collision import SelfCollisionReport, write_disabled_pairs
 from tamp.errors import InputError
 
 ROBOTS = Path(__file__).resolve().parents[3] / "tamp" / "robots"

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tamp.core.collision.geometry import mesh_hull
-from tamp.core.gjk_kernels import BOX, CYLINDER, POLYTOPE, gjk_lower_bound
+from tamp.core.collision.gjk_kernels import BOX, CYLINDER, POLYTOPE, gjk_lower_bound
 from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.transforms import rotation_from_quat_wxyz
 

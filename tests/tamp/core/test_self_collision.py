@@ -6,9 +6,9 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
+from tamp.core.collision.self_collision import compute_disabled_pairs, write_disabled_pairs
 from tamp.core.robot_config import load_robot_config
 from tamp.core.robot_model import RobotModel
-from tamp.core.self_collision import compute_disabled_pairs, write_disabled_pairs
 
 
 def test_shipped_pairs_regenerate_identically(tmp_path: Path) -> None:

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from tamp.core.collision import geometry
+from tamp.core.collision.sphere_model import load_sphere_models, sphere_cache_path
 from tamp.core.robot_model import RobotModel
-from tamp.core.sphere_model import load_sphere_models, sphere_cache_path
 
 
 def _arrays(models) -> list[np.ndarray]:

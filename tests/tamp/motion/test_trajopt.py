@@ -1,5 +1,5 @@
 """Tests of trajectory optimisation and its signed distances (tamp.motion.trajopt,
-tamp.motion.signed_distance)."""
+tamp.core.collision.signed_distance)."""
 
 from __future__ import annotations
 
@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 
 from tamp.core.collision import CollisionChecker
+from tamp.core.collision.signed_distance import distance_model_for
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder
 from tamp.core.transforms import make_pose
 from tamp.errors import InputError
 from tamp.motion.costs import joint_path_length
-from tamp.motion.signed_distance import distance_model_for
 from tamp.motion.trajopt import optimize_path
 
 #: An arm configuration high above a pillar in front of the robot (rad, joints 1-7).

@@ -16,11 +16,11 @@ for the body's joint origin ``o``. This is the linearisation TrajOpt uses (Schul
 RSS 2013, section IV).
 
 Speed: a cheap lower bound on every pair's distance (spheres covering each robot body, from
-:func:`tamp.core.sphere_model.outer_spheres`, against the other body's spheres or against the
-oriented bounding box of a world object) is computed for many joint vectors at once in a
-compiled kernel; only pairs whose bound is below
-the caller's ``cutoff`` go to coal. Distances are reported minus the checker's ``padding``, so
-``d < 0`` exactly when the checker calls the pair colliding.
+:func:`tamp.core.collision.sphere_model.outer_spheres`, against the other body's spheres or against
+the oriented bounding box of a world object) is computed for many joint vectors at once in a
+compiled kernel; only pairs whose bound is below the caller's ``cutoff`` go to coal. Distances are
+reported minus the checker's ``padding``, so ``d < 0`` exactly when the checker calls the pair
+colliding.
 """
 
 from __future__ import annotations
@@ -190,7 +190,7 @@ def _point_box(p, centre, R, h):
 def _cover(vertices_bytes: bytes, count: int, max_radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Covering spheres (centres, radii) of the hull of the vertices, cached (robot bodies
     are the same in every checker)."""
-    from tamp.core.sphere_model import outer_spheres
+    from tamp.core.collision.sphere_model import outer_spheres
 
     vertices = np.frombuffer(vertices_bytes, dtype=float).reshape(count, 3)
     cover = outer_spheres(vertices, max_radius=max_radius)
