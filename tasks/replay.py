@@ -15,7 +15,9 @@ segment by segment, each trajectory with the controller the segment declares
   until a segment drives those joints again. A grasp closed to a position would command no
   squeeze: the planned close stops where the fingers touch the model;
 - ``compliant`` (lowering onto a support): a joint-space impedance by torque, as a stable PD
-  with inverse dynamics and the planned payload's weight as feedforward;
+  with inverse dynamics and the planned payload's weight as feedforward; the joints' own URDF
+  damping is applied in it, implicitly, instead of by pybullet's explicit torque (which
+  blows up on a light wrist such as the xArm6's: :meth:`_Drive._native_damping`);
 - a segment without a controller (older files) as before: position, the close by force;
 - ``scene_change`` segments (attach, detach, ...) add no constraint: a held object is held by
   friction alone;
@@ -451,11 +453,16 @@ class _World:
         self.joint: dict[str, int] = {}
         self.link: dict[str, int] = {}
         self.effort: dict[str, float] = {}
+        #: each joint's viscous damping from the URDF (``<dynamics damping>``, N m s/rad or
+        #: N s/m): pybullet applies it as an explicit torque ``-c qd`` before each step, which
+        #: the compliant controller takes over while it drives the joint (:class:`_Drive`)
+        self.damping: dict[str, float] = {}
         for j in range(pb.getNumJoints(self.robot, physicsClientId=cid)):
             info = pb.getJointInfo(self.robot, j, physicsClientId=cid)
             self.joint[info[1].decode()] = j
             self.link[info[12].decode()] = j
             self.effort[info[1].decode()] = float(info[10]) if info[10] > 0 else 87.0
+            self.damping[info[1].decode()] = float(info[6])
         for name, value in zip(file.robot.joint_names, file.initial_q, strict=True):
             pb.resetJointState(self.robot, self.joint[name], float(value), physicsClientId=cid)
         self.model = robot  # the planning model, for the compliant controller's payload
@@ -706,7 +713,8 @@ class _Drive:
       with stiffness K and damping D around the plan computed as a stable PD
       (:meth:`_torques`), with pybullet's inverse dynamics of the robot and the weight of the
       load the plan says it holds as feedforward; clipped to the URDF effort and set every
-      step (pybullet resets torques after each step).
+      step (pybullet resets torques after each step). The joint's own URDF damping is then
+      applied here, implicitly, instead of by pybullet (:meth:`_native_damping`).
 
     A segment's controller sets the mode of the joints its trajectory names; the others keep
     theirs.
@@ -727,6 +735,8 @@ class _Drive:
         self.direction = np.zeros_like(self.target)  # effort: the motor's velocity target
         self.K = np.zeros_like(self.target)
         self.D = np.zeros_like(self.target)
+        # each joint's URDF viscous damping (N m s/rad or N s/m; 0 for the Panda's)
+        self.joint_damping = np.asarray([world.damping[n] for n in self.names], dtype=float)
         # pybullet's inverse dynamics takes every non-fixed joint in index order
         self.dofs = [
             j
@@ -757,8 +767,11 @@ class _Drive:
         # mimic joints follow their leaders (apply), whatever drives the leaders
         cols = [k for k, n in enumerate(traj.joint_names) if self.index[n] not in self.mimic_index]
         joints = [self.index[traj.joint_names[k]] for k in cols]
+        was_compliant = [i for i in joints if self.mode[i] == "compliant"]
         for i in joints:
             self.mode[i] = controller.type
+        if controller.type != "compliant":
+            self._native_damping(was_compliant, on=True)
         if controller.type == "effort":
             assert controller.force is not None
             motion = (traj.positions[-1] - traj.positions[0])[cols]
@@ -812,7 +825,28 @@ class _Drive:
                 forces=[0.0] * len(joints),
                 physicsClientId=w.client,
             )
+            self._native_damping(joints, on=False)
         self._groups()
+
+    def _native_damping(self, joints: Sequence[int], *, on: bool) -> None:
+        """Switch pybullet's own joint damping of the joints at file indices ``joints`` on
+        (the URDF's ``c``) or off (0; :meth:`_torques` applies ``c`` itself).
+
+        pybullet applies a URDF's ``<dynamics damping="c">`` as an explicit torque ``-c qd``
+        once before each step. On a light distal joint that is unstable: the xArm6's wrist
+        (joint6, c = 1 N m s/rad) has an inertia of 0.0016 kg m^2 about its axis, so
+        ``c dt / I`` = 2.6 > 2 at 240 Hz and, with its motor off, its speed flips sign and
+        doubles every step until pybullet's 100 rad/s cap (under a position motor, an
+        implicit constraint, it stays stable). Joints without damping (all the Panda's) are
+        left alone.
+        """
+        w = self.world
+        for i in joints:
+            c = float(self.joint_damping[i])
+            if c > 0.0:
+                w.pb.changeDynamics(
+                    w.robot, self.ids[i], jointDamping=c if on else 0.0, physicsClientId=w.client
+                )
 
     def _efforts(self, force: float, traj: Any, cols: Sequence[int]) -> dict[str, float]:
         """The cap (N or N m) of each gripper joint of an effort segment for ``force`` N per
@@ -874,14 +908,17 @@ class _Drive:
         acceleration, so gains that an explicit PD would blow up at 240 Hz (the Panda's wrist
         has 0.01 kg m^2) stay stable. With ``q_d, qd_d`` the plan at the end of this step
         (:meth:`follow`), ``qdd_d`` its acceleration, ``M`` the mass matrix of the compliant
-        joints and ``g_load`` the planned payload's weight (:meth:`_payload_torques`)::
+        joints, ``g_load`` the planned payload's weight (:meth:`_payload_torques`) and ``c``
+        the joints' own URDF damping (pybullet's switched off: :meth:`_native_damping`)::
 
             P = K (q_d - q - dt qd),  V = D (qd_d - qd)
-            (M + D dt) e = P + V                      (e: the acceleration beyond the plan's)
-            tau = ID(q, qd, qdd_d) + g_load + P + V - D dt e
+            (M + (D + c) dt) e = P + V - c (qd + dt qdd_d)   (e: the acceleration beyond the plan's)
+            tau = clip(ID(q, qd, qdd_d) + g_load + P + V - D dt e) - c (qd + dt (qdd_d + e))
 
-        so that ``M e = P + D (qd_d - (qd + dt e))``: the damping acts on the velocity the
-        step ends with. The other joints are taken to follow their own motors (planned
+        so that ``M e = P + D (qd_d - qd_end) - c qd_end`` with ``qd_end = qd + dt (qdd_d +
+        e)``: the controller's damping and the joint's own act on the velocity the step ends
+        with. The clip is the motor's URDF effort; the joint's damping is not the motor's, and
+        is added after it. The other joints are taken to follow their own motors (planned
         acceleration 0 in ``ID``).
         """
         pb, w = self.world.pb, self.world
@@ -904,17 +941,19 @@ class _Drive:
             np.ix_(dof, dof)
         ]
         q_c, qd_c = np.asarray(q)[dof], np.asarray(qd)[dof]
-        K, D = self.K[cols], self.D[cols]
+        K, D, c = self.K[cols], self.D[cols], self.joint_damping[cols]
+        qdd_c = self.accel[cols]
         P = K * (self.target[cols] - q_c - dt * qd_c)
         V = D * (self.velocity[cols] - qd_c)
-        e = np.linalg.solve(M + np.diag(D * dt), P + V)
+        e = np.linalg.solve(M + np.diag((D + c) * dt), P + V - c * (qd_c + dt * qdd_c))
         tau = tau_id + P + V - D * dt * e
         limit = self.limit[cols]
+        tau = np.clip(tau, -limit, limit) - c * (qd_c + dt * (qdd_c + e))
         pb.setJointMotorControlArray(
             w.robot,
             [self.ids[i] for i in cols],
             pb.TORQUE_CONTROL,
-            forces=np.clip(tau, -limit, limit).tolist(),
+            forces=tau.tolist(),
             physicsClientId=w.client,
         )
 
