@@ -1,5 +1,6 @@
 """Inverse kinematics: round trips on random reachable poses, distinct solutions, collision
-filtering and unreachable poses."""
+filtering and unreachable poses; the round trips, determinism and distinct solutions for every
+built-in robot (its tool frame and default group from its config), the rest on the Panda."""
 
 from __future__ import annotations
 
@@ -20,41 +21,52 @@ def _rotation_error(R_a: np.ndarray, R_b: np.ndarray) -> float:
     return float(np.arccos(cos))
 
 
-def test_ik_round_trips_on_1000_random_reachable_poses(panda: RobotModel) -> None:
-    """IK reaches 1,000 poses made by FK of random joint vectors, within 0.1 mm and 1 mrad,
-    inside the joint limits."""
+def _tool(robot: RobotModel) -> str:
+    """The tool frame of the robot's end effector, as its config names it."""
+    return robot.end_effector().tool_frame.name
+
+
+def test_ik_round_trips_on_1000_random_reachable_poses(builtin_robot: RobotModel) -> None:
+    """IK reaches 1,000 poses made by FK of random joint vectors of the default group, within
+    0.1 mm and 1 mrad, inside the joint limits, and moves no joint outside that group."""
+    robot, tool = builtin_robot, _tool(builtin_robot)
     rng = np.random.default_rng(2024)
-    Q = panda.sample_q(rng, group="arm", size=1000)
-    targets = frame_poses_batch(panda, Q, "panda_tool")
+    Q = robot.sample_q(rng, group=robot.default_group, size=1000)
+    others = np.setdiff1d(np.arange(robot.nq), robot.group_indices(robot.default_group))
+    targets = frame_poses_batch(robot, Q, tool)
     failures = 0
     for i, X in enumerate(targets):
-        result = solve_ik(panda, "panda_tool", X, rng=i)
+        result = solve_ik(robot, tool, X, rng=i)
         if not result:
             failures += 1
             continue
-        X_found = frame_pose(panda, result.q, "panda_tool")
+        X_found = frame_pose(robot, result.q, tool)
         assert np.linalg.norm(X_found[:3, 3] - X[:3, 3]) <= 1e-4 + 1e-9
         assert _rotation_error(X_found[:3, :3], X[:3, :3]) <= 1e-3 + 1e-9
-        assert panda.within_limits(result.q)
+        assert robot.within_limits(result.q)
+        assert np.array_equal(robot.neutral()[others], result.q[others])
     assert failures <= 10  # >= 99% success
 
 
-def test_ik_is_deterministic_for_a_seed(panda: RobotModel) -> None:
+def test_ik_is_deterministic_for_a_seed(builtin_robot: RobotModel) -> None:
     """The same seed gives the same solution."""
-    X = frame_pose(panda, panda.sample_q(np.random.default_rng(1), group="arm"), "panda_tool")
-    a = solve_ik(panda, "panda_tool", X, rng=5, q_seed=panda.named_pose("ready"))
-    b = solve_ik(panda, "panda_tool", X, rng=5, q_seed=panda.named_pose("ready"))
+    robot, tool = builtin_robot, _tool(builtin_robot)
+    q = robot.sample_q(np.random.default_rng(1), group=robot.default_group)
+    X = frame_pose(robot, q, tool)
+    a = solve_ik(robot, tool, X, rng=5, q_seed=robot.named_pose("ready"))
+    b = solve_ik(robot, tool, X, rng=5, q_seed=robot.named_pose("ready"))
     assert np.array_equal(a.q, b.q)
 
 
-def test_ik_returns_distinct_solutions(panda: RobotModel) -> None:
+def test_ik_returns_distinct_solutions(builtin_robot: RobotModel) -> None:
     """Several solutions of one pose are at least `min_distance` apart and all reach it."""
-    X = frame_pose(panda, panda.named_pose("ready"), "panda_tool")
-    result = solve_ik(panda, "panda_tool", X, max_solutions=6, min_distance=0.3, rng=0)
+    robot, tool = builtin_robot, _tool(builtin_robot)
+    X = frame_pose(robot, robot.named_pose("ready"), tool)
+    result = solve_ik(robot, tool, X, max_solutions=6, min_distance=0.3, rng=0)
     assert len(result.solutions) >= 3
-    arm = panda.group_indices("arm")
+    arm = robot.group_indices(robot.default_group)
     for i, a in enumerate(result.solutions):
-        assert np.linalg.norm(frame_pose(panda, a.q, "panda_tool")[:3, 3] - X[:3, 3]) < 1e-4
+        assert np.linalg.norm(frame_pose(robot, a.q, tool)[:3, 3] - X[:3, 3]) < 1e-4
         for b in result.solutions[i + 1 :]:
             assert np.linalg.norm((a.q - b.q)[arm]) >= 0.3
 
