@@ -34,11 +34,12 @@ def blocked_scene() -> Scene:
 def ik(
     robot: RobotModel, checker: CollisionChecker, xyz, R: np.ndarray = DOWN, seed: int = 0
 ) -> np.ndarray:
-    """A collision-free joint vector that puts ``panda_tool`` at ``xyz`` (m, world) with
-    orientation ``R``, from the ready pose; the test fails when IK finds none."""
+    """A collision-free joint vector that puts the robot's tool frame (``panda_tool`` on the
+    Panda) at ``xyz`` (m, world) with orientation ``R``, from the ready pose; the test fails
+    when IK finds none."""
     result = solve_ik(
         robot,
-        "panda_tool",
+        robot.end_effector().tool_frame.name,
         make_pose(xyz, R=R),
         q_seed=robot.named_pose("ready"),
         checker=checker,
