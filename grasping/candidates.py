@@ -246,10 +246,13 @@ def _fit(
     if preferred.any() and float(np.ptp(C[preferred])) > max_width:
         return "wide", None
     if gripper.linkage:  # knuckles between the fingers: the palm's front line by line
-        front = gripper.palm_front(C, L, margin)
+        # only points that could pull d back: a front is at most the palm's reach, so a point
+        # with A - reach >= d cannot (on the xArm's bottle, 4 of 5 surface points)
+        near = np.flatnonzero(A < d + gripper.palm_reach(margin) + 1e-6)
+        front = gripper.palm_front(C[near], L[near], margin)
         hit = np.isfinite(front)
         if hit.any():
-            d = min(d, float((A[hit] - front[hit]).min()))
+            d = min(d, float((A[near][hit] - front[hit]).min()))
     else:
         box = gripper.palm_box  # triad coordinates: (approach, closing, lateral) min then max
         in_palm = (C >= box[1] - margin) & (C <= box[4] + margin)

@@ -215,26 +215,81 @@ class GripperModel:
             hulls.append(np.column_stack([normals, offsets]))
         return tuple(hulls)
 
+    @functools.cached_property
+    def _palm_extents(self) -> dict[float, np.ndarray]:
+        """:meth:`_palm_extent` per margin, filled on first use."""
+        return {}
+
+    def _palm_extent(self, margin: float) -> np.ndarray:
+        """(H, 5) rows ``closing min, closing max, lateral min, lateral max, approach max``
+        (m, triad coordinates) of each palm hull grown by ``margin`` (its facet planes moved
+        out by it): a line along the approach axis through a point outside the first four's
+        rectangle misses the hull, and no point of it lies beyond the fifth. Five linear
+        programs per hull (scipy's HiGHS), once per margin; a program that fails leaves its
+        bound infinite (nothing is then skipped)."""
+        key = float(margin)
+        if key not in self._palm_extents:
+            from scipy.optimize import linprog
+
+            rows = []
+            for planes in self.palm_hulls:
+                A, b = planes[:, :3], planes[:, 3] + margin
+                row = []
+                for axis, sign in ((1, 1.0), (1, -1.0), (2, 1.0), (2, -1.0), (0, -1.0)):
+                    # sign 1: the least value along the axis, -1: the largest
+                    c = np.zeros(3)
+                    c[axis] = sign
+                    res = linprog(c, A_ub=A, b_ub=b, bounds=[(None, None)] * 3, method="highs")
+                    row.append(sign * res.fun if res.status == 0 else -sign * np.inf)
+                rows.append(row)
+            self._palm_extents[key] = np.asarray(rows, dtype=float).reshape(-1, 5)
+        return self._palm_extents[key]
+
+    def palm_reach(self, margin: float) -> float:
+        """The largest approach coordinate (m, triad coordinates) of any point of the palm
+        grown by ``margin``: no line's :meth:`palm_front` lies beyond it (to the programs'
+        tolerance, 1e-7 m); ``-inf`` for a hand without palm hulls."""
+        extent = self._palm_extent(margin)
+        return float(extent[:, 4].max()) if len(extent) else -np.inf
+
     def palm_front(self, closing: np.ndarray, lateral: np.ndarray, margin: float) -> np.ndarray:
         """For points at (``closing``, ``lateral``) (arrays, m, triad coordinates): the
         largest approach coordinate of the palm grown by ``margin`` (m) on that line, or
         ``-inf`` where the line misses it. A linkage's palm is not a box: its knuckles reach
-        between the fingers, so candidates check it line by line."""
+        between the fingers, so candidates check it line by line.
+
+        Only the points inside a hull's extent (:meth:`_palm_extent`, widened by 1 um for the
+        programs' tolerance) are tested against its facets: for the xArm6's bottle, 52
+        candidates of about 4,000 surface points each against 4 hulls of hundreds of facets
+        took 14 s, nearly all of it on lines that miss the palm."""
+        closing, lateral = np.asarray(closing, dtype=float), np.asarray(lateral, dtype=float)
         front = np.full(len(closing), -np.inf)
-        for planes in self.palm_hulls:
+        tol = 1e-6
+        for planes, (c_lo, c_hi, l_lo, l_hi, _) in zip(
+            self.palm_hulls, self._palm_extent(margin), strict=True
+        ):
+            near = (closing >= c_lo - tol) & (closing <= c_hi + tol)
+            near &= (lateral >= l_lo - tol) & (lateral <= l_hi + tol)
+            sel = np.flatnonzero(near)
+            if not len(sel):
+                continue
             n_a, rest = planes[:, 0], planes[:, 3] + margin
-            rest = rest[None, :] - np.outer(closing, planes[:, 1]) - np.outer(lateral, planes[:, 2])
+            rest = (
+                rest[None, :]
+                - np.outer(closing[sel], planes[:, 1])
+                - np.outer(lateral[sel], planes[:, 2])
+            )
             up, down = n_a > 1e-9, n_a < -1e-9
-            top = np.min(rest[:, up] / n_a[up], axis=1) if up.any() else np.full(len(front), np.inf)
+            top = np.min(rest[:, up] / n_a[up], axis=1) if up.any() else np.full(len(sel), np.inf)
             bottom = (
                 np.max(rest[:, down] / n_a[down], axis=1)
                 if down.any()
-                else np.full(len(front), -np.inf)
+                else np.full(len(sel), -np.inf)
             )
             flat = ~(up | down)  # facets along the approach axis bound the line's reach
             inside = np.all(rest[:, flat] >= 0.0, axis=1) if flat.any() else True
             hit = (top >= bottom) & inside
-            front = np.where(hit, np.maximum(front, top), front)
+            front[sel] = np.where(hit, np.maximum(front[sel], top), front[sel])
         return front
 
     def _given_blends(self) -> tuple[np.ndarray, np.ndarray]:
