@@ -1,4 +1,5 @@
-"""Shared fixtures of the grasping tests: the Panda hand, the demo bottle, quick settings."""
+"""Shared fixtures of the grasping tests: the Panda hand, every built-in robot's hand, the demo
+bottle, quick settings."""
 
 from __future__ import annotations
 
@@ -19,6 +20,13 @@ EXAMPLE_TASK = Path(__file__).with_name("example_task.yaml")
 @pytest.fixture(scope="session")
 def panda_hand() -> GripperModel:
     return load_gripper("panda", "hand")
+
+
+@pytest.fixture(scope="session", params=["panda", "xarm6"])
+def builtin_hand(request) -> GripperModel:
+    """The hand of every built-in robot in turn: the Panda's parallel fingers, the xArm 6's
+    linkage (one drive joint, five mimic joints)."""
+    return load_gripper(request.param, "hand")
 
 
 @pytest.fixture(scope="session")
