@@ -13,7 +13,7 @@ import pytest
 
 from grasping import load_gripper
 from grasping.database import Grasp
-from stages import StopReason
+from stages import TaskStatus
 from tamp.core.collision import checker_for
 from tamp.core.kinematics import frame_pose
 from tamp.core.robot_model import RobotModel, load_robot
@@ -75,7 +75,7 @@ def test_every_built_in_robot_picks_and_places_the_can(arm, helpers) -> None:
     """A solution is found; the can ends upright at the place position, 1 mm above the table,
     and the hand holds nothing."""
     _, result = arm
-    assert StopReason.ENOUGH_SOLUTIONS == result.reason, result.explanation
+    assert TaskStatus.ENOUGH_SOLUTIONS == result.reason, result.explanation
     final = result.solutions[0].end.state
     can = final.scene.object("can")
     expected = np.array([*helpers.PLACE_XY, helpers.TABLE_TOP + helpers.CAN_LENGTH / 2 + 0.001])

@@ -16,8 +16,8 @@ from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
 from tamp.motion.cartesian import cartesian_relative
-from tamp.motion.interpolation import StopReason
-from tamp.motion.planning import PlanningProblem, PlanStatus, plan
+from tamp.motion.planning import PlanningProblem, plan
+from tamp.motion.status import MotionStatus
 
 
 @pytest.fixture(scope="module", params=["panda", "xarm6"])
@@ -57,7 +57,7 @@ def test_an_approach_moves_along_the_configured_axis(robot: RobotModel, helpers)
     off_line = np.linalg.norm(offset - np.outer(along, axis), axis=1)
     turn = np.array([np.linalg.norm(R - X0[:3, :3]) for R in X[:, :3, :3]])
 
-    assert StopReason.COMPLETED == result.reason, result.message
+    assert MotionStatus.SUCCESS == result.status, result.message
     assert off_line.max() < 1e-3
     assert turn.max() < 1e-3
     assert 0.1 == pytest.approx(along[-1], abs=1e-5)
@@ -78,7 +78,7 @@ def test_a_move_into_a_table_stops_before_it_and_names_the_pair(robot: RobotMode
     result = cartesian_relative(robot, checker, q, direction=(0, 0, -1), distance=0.5)
 
     assert not result
-    assert StopReason.COLLISION == result.reason
+    assert MotionStatus.COLLISION == result.status
     assert "table" == result.pair[1]
     assert result.pair[0] == robot.check_link(result.pair[0])
     assert 0.0 < result.fraction < 0.2 + 1e-9
@@ -102,7 +102,7 @@ def test_rrt_connect_plans_over_a_block(robot: RobotModel, helpers) -> None:
     for seed in (0, 1):
         result = plan(PlanningProblem(checker, start, [goal], seed=seed, time_limit=20.0))
 
-        assert PlanStatus.EXACT == result.status, result.message
+        assert MotionStatus.SUCCESS == result.status, result.message
         assert len(result.path) > 2
         assert np.array_equal(goal, result.path[-1])
         assert (result.path[:, others] == start[others]).all()
