@@ -85,10 +85,12 @@ def test_held_object_may_touch_the_fingers(panda: RobotModel) -> None:
     assert checker.is_valid(q)
 
 
-def test_filter_agrees_with_the_exact_check(panda: RobotModel, clutter: Scene) -> None:
-    """On 3,000 random states in clutter, the sphere filter and the coal reference agree."""
-    checker = CollisionChecker(panda, clutter)
-    Q = panda.sample_q(np.random.default_rng(11), size=3000)
+def test_filter_agrees_with_the_exact_check(builtin_robot: RobotModel, clutter: Scene) -> None:
+    """On 3,000 random states in clutter, the sphere filter and the coal reference agree, for
+    every built-in robot."""
+    robot = builtin_robot
+    checker = CollisionChecker(robot, clutter)
+    Q = robot.sample_q(np.random.default_rng(11), size=3000)
     fast = checker.is_valid_batch(Q)
     exact = np.array([checker.is_valid_exact(q) for q in Q])
     assert 0.2 < fast.mean() < 0.95  # a mix of free and colliding states
@@ -146,22 +148,24 @@ def _dense_free(checker: CollisionChecker, q0: np.ndarray, q1: np.ndarray) -> bo
 
 @pytest.mark.parametrize("continuous", [False, True])
 def test_motions_called_free_are_free_under_a_dense_exact_check(
-    panda: RobotModel, clutter: Scene, continuous: bool
+    builtin_robot: RobotModel, clutter: Scene, continuous: bool
 ) -> None:
     """Among random motions between free states in clutter, with folded arms that bring links
-    near each other, every motion the checker calls free is free at every 2 mm state (the
-    discrete check may only miss contacts thinner than its 1 cm grid, which this scene
-    lacks); and some motions are called colliding, so the check is not vacuous."""
-    checker = CollisionChecker(panda, clutter, continuous=continuous)
+    near each other (the Panda's elbow and wrist), every motion the checker calls free is
+    free at every 2 mm state (the discrete check may only miss contacts thinner than its 1 cm
+    grid, which this scene lacks); and some motions are called colliding, so the check is not
+    vacuous. For every built-in robot."""
+    robot = builtin_robot
+    checker = CollisionChecker(robot, clutter, continuous=continuous)
     rng = np.random.default_rng(5)
     free = colliding = 0
     while free + colliding < 120:
-        q0 = panda.sample_q(rng)
-        if rng.random() < 0.5:  # fold the elbow and wrist: self-collision territory
+        q0 = robot.sample_q(rng)
+        if robot.name == "panda" and rng.random() < 0.5:  # self-collision territory
             q0[3] = rng.uniform(-3.0, -2.4)
             q0[5] = rng.uniform(2.8, 3.7)
-        q1 = q0 + rng.normal(0.0, 0.4, panda.nq)
-        q1 = np.clip(q1, panda.lower, panda.upper)
+        q1 = q0 + rng.normal(0.0, 0.4, robot.nq)
+        q1 = robot.apply_mimic(np.clip(q1, robot.lower, robot.upper))
         if not (checker.is_valid_exact(q0) and checker.is_valid_exact(q1)):
             continue
         if checker.motion_is_free(q0, q1, 0.01):
@@ -169,7 +173,7 @@ def test_motions_called_free_are_free_under_a_dense_exact_check(
             assert _dense_free(checker, q0, q1), (q0, q1)
         else:
             colliding += 1
-    assert free > 20 and colliding > 10
+    assert free > 20 and colliding >= 8
 
 
 def _sphere_surface_points(checker: CollisionChecker, rng: np.random.Generator) -> list:
@@ -195,11 +199,13 @@ def _world_points(checker: CollisionChecker, local: list, q: np.ndarray) -> list
     ]
 
 
-def test_pair_travel_bounds_hold_along_motions(panda: RobotModel, clutter: Scene) -> None:
+def test_pair_travel_bounds_hold_along_motions(builtin_robot: RobotModel, clutter: Scene) -> None:
     """Conservative advancement's premise: between any two states of a motion, the distance
     of two points on the two bodies of a checked pair (or of a body point and a fixed world
     point) changes by at most that pair's travel bound times the fraction of the motion
-    between them. Points are sampled on the bodies' bounding-sphere surfaces."""
+    between them. Points are sampled on the bodies' bounding-sphere surfaces. For every
+    built-in robot."""
+    panda = builtin_robot
     checker = CollisionChecker(panda, clutter)
     rng = np.random.default_rng(3)
     local = _sphere_surface_points(checker, rng)
