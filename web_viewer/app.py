@@ -59,7 +59,8 @@ from web_viewer.inspector import (
     stage_label,
     stage_tree_markdown,
 )
-from web_viewer.meshes import DETAIL, glb_bytes, robot_visuals, shape_mesh
+from web_viewer.markers import MarkerLayer
+from web_viewer.meshes import DETAIL, glb_bytes, part_glb, robot_visuals, shape_mesh
 from web_viewer.overlays import COMPARE_GHOST, FailureOverlay, GhostRobot, add_shape, failure_view
 from web_viewer.physics import PhysicsRecord, physics_of
 from web_viewer.playback import Frame, RobotPoser, Timeline, object_poses
@@ -82,13 +83,11 @@ LIQUID = (40, 110, 255)
 NO_STAGE = "(choose a stage)"
 NO_ENTRY = "(choose one to show it)"
 NO_COMPARE = "(none)"
-
-
-def viser_icon(name: str) -> Any:
-    """The viser icon ``name`` (such as ``"PLAYER_PLAY"``)."""
-    import viser
-
-    return getattr(viser.Icon, name)
+#: the buttons' labels: a symbol in the text, not a viser icon (the first icon a process uses
+#: costs ~0.15 s of reading viser's icon archive, on the first start's clock)
+PLAY_LABEL = "▶ Play"
+PAUSE_LABEL = "⏸ Pause"
+STOP_LABEL = "■ Stop planning"
 
 
 def _rgb(rgba: Iterable[float]) -> tuple[int, int, int]:
@@ -335,7 +334,6 @@ class Viewer:
         self._t = 0.0
         self._shown_key: tuple | None = None
         self._objects: dict[str, tuple[Any, tuple]] = {}
-        self._markers: list[tuple[str, Any]] = []
         self._shown_scene: int | None = None
         self._object_count = 0
         self._environment_map = environment_map
@@ -358,6 +356,7 @@ class Viewer:
         self.render_seconds = 0.0
 
         self.server = viser.ViserServer(host=host, port=port, label="tamp viewer", verbose=False)
+        self._markers = MarkerLayer(self.server)
         try:
             self._build_scene(visuals)
             self._failure = FailureOverlay(
@@ -481,6 +480,15 @@ class Viewer:
         :data:`~web_viewer.inspector.MARKER_CATEGORIES`)."""
         self._gui_markers[category].value = bool(visible)
 
+    @property
+    def marker_counts(self) -> dict[str, int]:
+        """How many markers of each category the record shown draws."""
+        return self._markers.counts
+
+    def markers_visible(self, category: str) -> bool:
+        """Whether the markers of ``category`` are drawn (False when there are none)."""
+        return self._markers.visible(category)
+
     def compare(self, index: int | None) -> None:
         """Draw solution ``index`` of ``file.solutions`` as a ghost beside the one playing, at
         the same time (None: stop comparing)."""
@@ -523,15 +531,13 @@ class Viewer:
             if self._t >= self.timeline.duration:
                 self.set_time(0.0)
             self._playing = True
-            self._gui_play.label = "Pause"
-            self._gui_play.icon = viser_icon("PLAYER_PAUSE")
+            self._gui_play.label = PAUSE_LABEL
 
     def pause(self) -> None:
         """Stop playback where it is."""
         with self._lock:
             self._playing = False
-            self._gui_play.label = "Play"
-            self._gui_play.icon = viser_icon("PLAYER_PLAY")
+            self._gui_play.label = PLAY_LABEL
 
     def set_robot_visible(self, visible: bool) -> None:
         """Show or hide the robot."""
@@ -658,7 +664,7 @@ class Viewer:
             if j not in self._joint_nodes:
                 self._joint_nodes[j] = scene.add_frame(f"/robot/joint{j}", show_axes=False)
             xyz, wxyz = _xyz_wxyz(part.X_JG)
-            glb = glb_bytes(part.mesh, part.rgba, roughness=0.5)
+            glb = part_glb(part, roughness=0.5)
             scene.add_glb(f"/robot/joint{j}/visual{k}", glb, position=xyz, wxyz=wxyz)
 
     def _sync_objects(self, scene: Scene) -> None:
@@ -682,7 +688,10 @@ class Viewer:
         opacity = None if obj.color[3] >= 1.0 else float(obj.color[3])
         shape = obj.shape
         if isinstance(shape, Box):
-            return scene.add_box(node, color=colour, dimensions=shape.size, opacity=opacity)
+            # smooth shading looks the same on a box and shares the other shapes' shader
+            return scene.add_box(
+                node, color=colour, dimensions=shape.size, opacity=opacity, flat_shading=False
+            )
         if isinstance(shape, Cylinder):
             return scene.add_cylinder(
                 node, radius=shape.radius, height=shape.length, color=colour, opacity=opacity
@@ -693,9 +702,6 @@ class Viewer:
         return scene.add_glb(node, glb_bytes(shape_mesh(shape), obj.color))
 
     def _show_markers(self, sol: SolutionRecord) -> None:
-        for _, handle in self._markers:
-            handle.remove()
-        self._markers = []
         markers: list[tuple[int | None, Marker]] = []
         if all(seg.solution != sol.id for seg in sol.segments):
             markers.extend(
@@ -703,54 +709,10 @@ class Viewer:
             )  # else the solution is its own segment
         for seg in sol.segments:
             markers.extend((seg.stage, m) for m in seg.markers)
-        for i, (stage, m) in enumerate(markers):
-            category = marker_category(self.file, stage, m)
-            visible = bool(self._gui_markers[category].value)
-            handle = self._add_marker(f"/markers/m{i}", m, visible)
-            if handle is not None:
-                self._markers.append((category, handle))
-
-    def _add_marker(self, node: str, marker: Marker, visible: bool) -> Any:
-        scene = self.server.scene
-        data = marker.data
-        try:
-            if marker.kind == "frame" and "X_WF" in data:
-                xyz, wxyz = _xyz_wxyz(np.asarray(data["X_WF"], dtype=float))
-                return scene.add_frame(
-                    node,
-                    axes_length=0.06,
-                    axes_radius=0.003,
-                    position=xyz,
-                    wxyz=wxyz,
-                    visible=visible,
-                )
-            if marker.kind == "point" and "xyz" in data:
-                return scene.add_icosphere(
-                    node,
-                    radius=0.01,
-                    color=(230, 60, 60),
-                    position=tuple(data["xyz"]),
-                    visible=visible,
-                )
-            if marker.kind == "arrow" and "start" in data and "end" in data:
-                points = np.array([[data["start"], data["end"]]], dtype=np.float32)
-                if not np.isfinite(points).all() or points.shape != (1, 2, 3):
-                    raise ValueError("an arrow needs a start and an end of 3 numbers each")
-                return scene.add_arrows(
-                    node,
-                    points,
-                    colors=(240, 160, 20),
-                    shaft_radius=0.004,
-                    head_radius=0.01,
-                    head_length=0.02,
-                    visible=visible,
-                )
-            if marker.kind == "text" and "xyz" in data:
-                text = str(data.get("text", marker.name))
-                return scene.add_label(node, text, position=tuple(data["xyz"]), visible=visible)
-        except (TypeError, ValueError) as error:
-            log.warning("marker %r (%s) not shown: %s", marker.name, marker.kind, error)
-        return None
+        visible = {c: bool(box.value) for c, box in self._gui_markers.items()}
+        self._markers.show(
+            [(marker_category(self.file, stage, m), m) for stage, m in markers], visible
+        )
 
     def _show_physics(self, record: PhysicsRecord | None) -> None:
         """Prepare the nodes of a solution's physics replay: simulated copies of the tracked
@@ -929,9 +891,7 @@ class Viewer:
         if self._on_stop is not None:
             with gui.add_folder("Planning"):
                 self._gui_status = gui.add_markdown(self._status)
-                self._gui_stop = gui.add_button(
-                    "Stop planning", icon=viser_icon("PLAYER_STOP"), color="red"
-                )
+                self._gui_stop = gui.add_button(STOP_LABEL, color="red")
                 self._gui_stop.disabled = not self._running
         with gui.add_folder("Task"):
             self._gui_task = gui.add_markdown(_task_markdown(self.file))
@@ -940,7 +900,7 @@ class Viewer:
             self._set_solution_options()
             self._gui_details = gui.add_markdown("")
         with gui.add_folder("Playback"):
-            self._gui_play = gui.add_button("Play", icon=viser_icon("PLAYER_PLAY"))
+            self._gui_play = gui.add_button(PLAY_LABEL)
             self._gui_time = gui.add_slider(
                 "Time (s)", min=0.0, max=1.0, step=0.01, initial_value=0.0
             )
@@ -1052,9 +1012,7 @@ class Viewer:
         for category, box in self._gui_markers.items():
 
             def toggle(_event, category: str = category, box: Any = box) -> None:
-                for c, handle in self._markers:
-                    if c == category:
-                        handle.visible = bool(box.value)
+                self._markers.set_visible(category, bool(box.value))
 
             box.on_update(toggle)
 

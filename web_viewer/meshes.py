@@ -40,6 +40,7 @@ __all__ = [
     "glb_bytes",
     "load_mesh",
     "mesh_cache_path",
+    "part_glb",
     "robot_visuals",
     "shape_mesh",
     "warm_mesh_cache",
@@ -53,13 +54,16 @@ class VisualPart:
     """One visual geometry of the robot: ``name``, ``parent_joint`` (pinocchio joint index),
     pose ``X_JG`` in that joint's frame (4x4), the mesh (a ``trimesh.Trimesh``, already
     scaled, in G) and its colour: ``rgba`` in [0, 1], or None when the mesh carries its own
-    vertex colours (sampled from its texture)."""
+    vertex colours (sampled from its texture). ``source`` names the mesh file, its scale and
+    the detail it was drawn at (None for a primitive), so the same part of another start can
+    reuse its glTF bytes (:func:`part_glb`)."""
 
     name: str
     parent_joint: int
     X_JG: np.ndarray
     mesh: object
     rgba: tuple[float, float, float, float] | None
+    source: tuple | None = None
 
 
 def _has_own_colours(mesh) -> bool:
@@ -332,13 +336,17 @@ def robot_visuals(
     parts = []
     for g in robot.visual_model.geometryObjects:
         path = getattr(g, "meshPath", "") or ""
+        source = None
         if path and Path(path).is_file():
             scale = tuple(float(v) for v in np.asarray(g.meshScale, dtype=float).reshape(-1))
+            resolved = str(Path(path).resolve())
             try:
-                mesh = _visual_mesh(str(Path(path).resolve()), scale, detail).copy()
+                mesh = _visual_mesh(resolved, scale, detail).copy()
             except InputError as error:
                 log.warning("robot %s: visual %s left out: %s", robot.name, g.name, error)
                 continue
+            st = os.stat(resolved)
+            source = (resolved, st.st_size, st.st_mtime_ns, scale, detail)
         else:
             mesh = _primitive(g.geometry)
             if mesh is None:
@@ -351,21 +359,45 @@ def robot_visuals(
             rgba = (float(use[0]), float(use[1]), float(use[2]), float(use[3]))
             _plain(mesh)
         X_JG = np.array(g.placement.homogeneous)
-        parts.append(VisualPart(g.name, int(g.parentJoint), X_JG, mesh, rgba))
+        parts.append(VisualPart(g.name, int(g.parentJoint), X_JG, mesh, rgba, source))
     return parts
+
+
+#: glTF bytes of robot parts made in this process, by (source, colour, roughness)
+_PART_GLBS: dict[tuple, bytes] = {}
+#: at most this many kept (a robot has tens of parts)
+MAX_PART_GLBS = 256
+
+
+def part_glb(part: VisualPart, *, roughness: float = 0.6) -> bytes:
+    """``part``'s mesh as binary glTF (:func:`glb_bytes` with its colour and ``roughness``),
+    made once per process for a part read from a mesh file: the next viewer started in
+    the process (or the next :meth:`~web_viewer.app.Viewer.load`) sends the same bytes."""
+    if part.source is None:
+        return glb_bytes(part.mesh, part.rgba, roughness=roughness)
+    key = (part.source, part.rgba, float(roughness))
+    glb = _PART_GLBS.get(key)
+    if glb is None:
+        glb = glb_bytes(part.mesh, part.rgba, roughness=roughness)
+        if len(_PART_GLBS) >= MAX_PART_GLBS:
+            _PART_GLBS.clear()
+        _PART_GLBS[key] = glb
+    return glb
 
 
 def warm_mesh_cache(robot, *, detail: float = DETAIL) -> float:
     """Make sure the disk cache (:func:`mesh_cache_path`) holds ``robot``'s visual meshes at
     ``detail`` (the texture colours sampled and the meshes decimated: 3-4 s for the Panda the
-    first time on a machine, then nothing) and return the seconds it took. The meshes are not
-    kept in this process's memory, so the next :func:`robot_visuals` reads them from disk as a
-    new process would; a setup step, like compiling kernels, that a benchmark reports apart."""
+    first time on a machine, then nothing) and return the seconds it took. The meshes (and
+    their glTF bytes, :func:`part_glb`) are not kept in this process's memory, so the next
+    :func:`robot_visuals` reads them from disk as a new process would; a setup step, like
+    compiling kernels, that a benchmark reports apart."""
     import time
 
     t0 = time.perf_counter()
     robot_visuals(robot, detail=detail)
     _visual_mesh.cache_clear()
+    _PART_GLBS.clear()
     return time.perf_counter() - t0
 
 

@@ -60,7 +60,13 @@ def add_shape(
     if isinstance(shape, Box):
         size = tuple(float(s) + 2.0 * grow for s in shape.size)
         return scene.add_box(
-            node, color=color, dimensions=size, opacity=opacity, position=xyz, wxyz=wxyz
+            node,
+            color=color,
+            dimensions=size,
+            opacity=opacity,
+            position=xyz,
+            wxyz=wxyz,
+            flat_shading=False,  # looks the same on a box; shares the other shapes' shader
         )
     if isinstance(shape, Cylinder):
         return scene.add_cylinder(

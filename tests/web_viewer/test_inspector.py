@@ -172,14 +172,14 @@ def test_markers_have_a_kind_and_toggle(viewer, demo):
     unticking the arrows hides exactly those."""
     viewer.select(0)
 
-    kinds = sorted(c for c, _ in viewer._markers)
+    counts = viewer.marker_counts
     viewer.set_marker_visible("Cartesian arrows", False)
-    hidden = sorted(c for c, h in viewer._markers if not h.visible)
+    hidden = {c for c in counts if not viewer.markers_visible(c)}
     viewer.set_marker_visible("Cartesian arrows", True)
 
-    assert ["Cartesian arrows", "Cartesian arrows", "IK targets"] == kinds
-    assert ["Cartesian arrows", "Cartesian arrows"] == hidden
-    assert all(h.visible for _, h in viewer._markers)
+    assert {"Cartesian arrows": 2, "IK targets": 1} == counts
+    assert {"Cartesian arrows"} == hidden
+    assert all(viewer.markers_visible(c) for c in counts)
 
 
 def test_compare_draws_the_other_solution_as_a_ghost(viewer, demo, panda):

@@ -98,3 +98,23 @@ def test_warm_mesh_cache_fills_the_disk_cache_and_not_the_memory(panda, tmp_path
     geometries = panda.visual_model.geometryObjects
     assert entries == len({g.meshPath for g in geometries if g.meshPath})  # fingers share one
     assert len(parts) == len(geometries)
+
+
+def test_part_glb_is_made_once_per_part_colour_and_roughness(panda, monkeypatch):
+    """A second viewer's robot parts reuse the first's glTF bytes (the same bytes object);
+    another roughness is made anew; a part without a mesh file is always made."""
+    monkeypatch.setattr(meshes, "_PART_GLBS", {})
+    made = []
+    real = meshes.glb_bytes
+    monkeypatch.setattr(meshes, "glb_bytes", lambda *a, **k: made.append(1) or real(*a, **k))
+    first = [meshes.part_glb(p, roughness=0.5) for p in robot_visuals(panda)]
+    again = [meshes.part_glb(p, roughness=0.5) for p in robot_visuals(panda)]
+    rough = meshes.part_glb(robot_visuals(panda)[0], roughness=0.9)
+    box = meshes.VisualPart("box", 0, np.eye(4), trimesh.creation.box(), (1, 0, 0, 1))
+    meshes.part_glb(box)
+    meshes.part_glb(box)
+
+    distinct = {(p.source, p.rgba) for p in robot_visuals(panda)}  # the fingers share a mesh
+    assert len(distinct) + 3 == len(made)  # each once, the rough one, the box twice
+    assert all(a is b for a, b in zip(first, again, strict=True))
+    assert rough != first[0] and rough[:4] == b"glTF"
