@@ -8,7 +8,11 @@ timed), then, with headless Chromium (Debian's ``chromium`` through playwright) 
   request answered after every scene and panel message (:func:`web_viewer.browser.sync`). The
   first start in the process is the figure; ``page_ready_warm_s`` is the median of the next
   starts; ``page_ready_empty_viser_s`` the same for an empty viser server, the floor that the
-  browser and the machine set (a baseline measured in the same run).
+  browser and the machine set (a baseline measured in the same run, the best of its starts).
+  As the machine's load moves these, every start is reported (``page_ready_runs_s``,
+  ``page_ready_empty_runs_s``) with the medians of all starts (``page_ready_median_s``,
+  ``page_ready_empty_median_s``) and their ratio (``page_ready_over_empty``: how many empty
+  pages one viewer start costs, which the load moves much less).
   ``page_ready_breakdown`` splits the first start into ``server_s`` (``Viewer(...)``: viser's
   server, the robot meshes, the scene and panel messages queued), ``page_s`` (the page and
   its scripts loaded), ``connect_s`` (the client bundle started and its websocket connected)
@@ -176,11 +180,17 @@ def _page_ready_empty(page: Any) -> dict[str, float]:
 
 
 def measure_viewer(
-    paths: list[Path], *, files: int = 100, starts: int = 4, mesh_detail: float | None = None
+    paths: list[Path],
+    *,
+    files: int = 100,
+    starts: int = 5,
+    empty_starts: int = 3,
+    mesh_detail: float | None = None,
 ) -> dict[str, Any]:
     """The figures (see the module docstring) for the solution files ``paths`` (the first is
-    the one started and played; ``files`` loads cycle through all of them). ``mesh_detail``
-    is the share of the robot meshes' triangles drawn (None: the viewer's default)."""
+    the one started and played; ``files`` loads cycle through all of them); ``starts`` viewer
+    starts and ``empty_starts`` empty-server starts are timed. ``mesh_detail`` is the share of
+    the robot meshes' triangles drawn (None: the viewer's default)."""
     import viser  # noqa: F401  (imported before any clock: not part of a server start)
 
     from tamp.solution_file import read_solution_file
@@ -196,15 +206,21 @@ def measure_viewer(
     # setup, before any clock: the robot's meshes converted and decimated once per machine
     figures["mesh_cache_s"] = warm_mesh_cache(robot, detail=detail)
     with open_browser() as page:
-        empty = [_page_ready_empty(page) for _ in range(2)]
+        empty = [_page_ready_empty(page) for _ in range(max(1, empty_starts))]
         best = min(empty, key=lambda e: e["total_s"])
         figures["page_ready_empty_viser_s"] = best["total_s"]
+        figures["page_ready_empty_runs_s"] = [e["total_s"] for e in empty]
+        figures["page_ready_empty_median_s"] = statistics.median(e["total_s"] for e in empty)
         figures["page_ready_empty_breakdown"] = best
-        runs = [_page_ready(paths[0], robot, page, detail) for _ in range(starts)]
+        runs = [_page_ready(paths[0], robot, page, detail) for _ in range(max(1, starts))]
         ready = [r["total_s"] for r in runs]
         figures["page_ready_s"] = ready[0]
-        figures["page_ready_warm_s"] = statistics.median(ready[1:]) if starts > 1 else ready[0]
+        figures["page_ready_warm_s"] = statistics.median(ready[1:]) if len(ready) > 1 else ready[0]
         figures["page_ready_runs_s"] = ready
+        figures["page_ready_median_s"] = statistics.median(ready)
+        figures["page_ready_over_empty"] = (
+            figures["page_ready_median_s"] / figures["page_ready_empty_median_s"]
+        )
         figures["page_ready_breakdown"] = runs[0]
         figures["page_ready_browser_cpu_s"] = [r["browser_cpu_s"] for r in runs]
 
@@ -311,6 +327,14 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['rss_growth_mb']:.1f} MB over {f['files_loaded']} files "
         f"({f['rss_after_first_mb']:.0f} -> {f['rss_after_last_mb']:.0f} MB, "
         f"{f['load_file_ms']:.0f} ms per load)"
+    )
+    print(
+        "  starts: "
+        + ", ".join(f"{t:.2f}" for t in f["page_ready_runs_s"])
+        + f" s (median {f['page_ready_median_s']:.2f} s); empty page: "
+        + ", ".join(f"{t:.2f}" for t in f["page_ready_empty_runs_s"])
+        + f" s (median {f['page_ready_empty_median_s']:.2f} s); ratio of the medians "
+        + f"{f['page_ready_over_empty']:.2f}"
     )
     for name, key in (
         ("first start", "page_ready_breakdown"),

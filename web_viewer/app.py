@@ -60,7 +60,14 @@ from web_viewer.inspector import (
     stage_tree_markdown,
 )
 from web_viewer.markers import MarkerLayer
-from web_viewer.meshes import DETAIL, glb_bytes, part_glb, robot_visuals, shape_mesh
+from web_viewer.meshes import (
+    DETAIL,
+    glb_bytes,
+    grid_meshes,
+    part_glb,
+    robot_visuals,
+    shape_mesh,
+)
 from web_viewer.overlays import COMPARE_GHOST, FailureOverlay, GhostRobot, add_shape, failure_view
 from web_viewer.physics import PhysicsRecord, physics_of
 from web_viewer.playback import Frame, RobotPoser, Timeline, object_poses
@@ -74,6 +81,12 @@ FPS = 30.0
 #: where the camera starts (world frame, m) and what it looks at
 CAMERA_POSITION = (1.75, -1.35, 1.15)
 CAMERA_LOOK_AT = (0.4, 0.05, 0.3)
+#: the floor's grid: its size, cell and section (m), centre (W, m) and line colours (RGB)
+GROUND_SIZE = 3.0
+GROUND_CELL = 0.1
+GROUND_SECTION = 0.5
+GROUND_CENTRE = (0.3, 0.0, 0.0)
+GROUND_COLORS = ((215, 215, 215), (160, 160, 160))
 #: where the objects of a solution with a physics replay come from
 PHYSICS_MODES = ("planned", "simulated", "both")
 #: colour of the simulated objects drawn beside the planned ones, and of the liquid
@@ -646,17 +659,7 @@ class Viewer:
                 intensity=1.6,
             )
         scene.configure_default_lights(enabled=True, cast_shadow=self._shadows)
-        scene.add_grid(
-            "/ground",
-            width=3.0,
-            height=3.0,
-            cell_size=0.1,
-            section_size=0.5,
-            position=(0.3, 0.0, 0.0),
-            cell_color=(215, 215, 215),
-            section_color=(160, 160, 160),
-            shadow_opacity=0.2,
-        )
+        self._add_ground()
         scene.add_frame("/robot", show_axes=False)
         self._joint_nodes: dict[int, Any] = {}
         for k, part in enumerate(visuals):
@@ -666,6 +669,37 @@ class Viewer:
             xyz, wxyz = _xyz_wxyz(part.X_JG)
             glb = part_glb(part, roughness=0.5)
             scene.add_glb(f"/robot/joint{j}/visual{k}", glb, position=xyz, wxyz=wxyz)
+
+    def _add_ground(self) -> None:
+        """The floor's grid (GROUND_SIZE m square, cells of GROUND_CELL m, sections of
+        GROUND_SECTION m, centred at GROUND_CENTRE in W). With shadows on, viser's grid, which
+        shows them; else its lines as two unlit meshes, which cost a software-rendering
+        browser only the pixels of the lines and no shader of their own (viser's grid shades
+        every pixel of its plane with a lit shader)."""
+        scene = self.server.scene
+        if self._shadows:
+            scene.add_grid(
+                "/ground",
+                width=GROUND_SIZE,
+                height=GROUND_SIZE,
+                cell_size=GROUND_CELL,
+                section_size=GROUND_SECTION,
+                position=GROUND_CENTRE,
+                cell_color=GROUND_COLORS[0],
+                section_color=GROUND_COLORS[1],
+                shadow_opacity=0.2,
+            )
+            return
+        scene.add_frame("/ground", show_axes=False, position=GROUND_CENTRE)
+        meshes = grid_meshes(GROUND_SIZE, GROUND_SIZE, cell=GROUND_CELL, section=GROUND_SECTION)
+        for name, mesh, colour in zip(("cells", "sections"), meshes, GROUND_COLORS, strict=True):
+            rgba = (*(c / 255.0 for c in colour), 1.0)
+            scene.add_glb(
+                f"/ground/{name}",
+                glb_bytes(mesh, rgba, unlit=True),
+                cast_shadow=False,
+                receive_shadow=False,
+            )
 
     def _sync_objects(self, scene: Scene) -> None:
         """Make the object nodes match ``scene`` (add, replace, remove)."""

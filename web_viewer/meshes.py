@@ -38,6 +38,7 @@ __all__ = [
     "VisualPart",
     "decimate",
     "glb_bytes",
+    "grid_meshes",
     "load_mesh",
     "mesh_cache_path",
     "part_glb",
@@ -108,10 +109,13 @@ def load_mesh(path: str | Path, scale=(1.0, 1.0, 1.0)):
     return mesh
 
 
-def glb_bytes(mesh, rgba=None, *, roughness: float = 0.6, metallic: float = 0.0) -> bytes:
+def glb_bytes(
+    mesh, rgba=None, *, roughness: float = 0.6, metallic: float = 0.0, unlit: bool = False
+) -> bytes:
     """``mesh`` as a binary glTF with normals and one PBR material: base colour ``rgba`` (in
     [0, 1]; None: white, so the mesh's vertex colours show as they are), ``roughness`` and
-    ``metallic`` in [0, 1].
+    ``metallic`` in [0, 1]; ``unlit``: drawn in its colour whatever the lights
+    (``KHR_materials_unlit``, a basic material in three.js).
 
     Why not trimesh's own export alone: it writes no material for vertex-coloured meshes, and
     glTF's default material is fully metallic, which renders black without an environment map.
@@ -131,6 +135,11 @@ def glb_bytes(mesh, rgba=None, *, roughness: float = 0.6, metallic: float = 0.0)
         }
         if base[3] < 1.0:
             material["alphaMode"] = "BLEND"
+        if unlit:
+            material["extensions"] = {"KHR_materials_unlit": {}}
+            used = tree.setdefault("extensionsUsed", [])
+            if "KHR_materials_unlit" not in used:
+                used.append("KHR_materials_unlit")
         tree["materials"] = [material]
         for m in tree.get("meshes", []):
             for primitive in m.get("primitives", []):
@@ -399,6 +408,65 @@ def warm_mesh_cache(robot, *, detail: float = DETAIL) -> float:
     _visual_mesh.cache_clear()
     _PART_GLBS.clear()
     return time.perf_counter() - t0
+
+
+def grid_meshes(
+    width: float,
+    height: float,
+    *,
+    cell: float,
+    section: float,
+    cell_width: float = 0.003,
+    section_width: float = 0.006,
+    z: float = 0.0005,
+) -> tuple[object, object]:
+    """The lines of a ``width`` x ``height`` grid (m, centred on the origin, in the plane at
+    height ``z``) as two triangle meshes of thin flat strips facing +z: the cell lines every
+    ``cell`` m (``cell_width`` wide) and the section lines every ``section`` m
+    (``section_width`` wide; a section line is not drawn as a cell line too). A strip has
+    two triangles, so a 3 m grid of 0.1 m cells is a few hundred triangles that fill only
+    the pixels of its lines (viser's grid shades every pixel of its plane)."""
+    import trimesh
+
+    if not (width > 0 and height > 0 and cell > 0 and section > 0):
+        raise InputError(f"a grid needs positive sizes, got {width}, {height}, {cell}, {section}")
+    strips: dict[bool, list[np.ndarray]] = {False: [], True: []}
+    for extent, other, axis in ((width, height, 0), (height, width, 1)):
+        count = round(extent / cell)
+        for k in range(count + 1):
+            offset = -0.5 * extent + k * cell
+            on_section = abs(offset / section - round(offset / section)) < 1e-6
+            half = 0.5 * (section_width if on_section else cell_width)
+            a, b = -0.5 * other, 0.5 * other
+            if axis == 0:  # a line along y at x = offset
+                quad = [
+                    (offset - half, a),
+                    (offset + half, a),
+                    (offset + half, b),
+                    (offset - half, b),
+                ]
+            else:  # a line along x at y = offset
+                quad = [
+                    (a, offset - half),
+                    (b, offset - half),
+                    (b, offset + half),
+                    (a, offset + half),
+                ]
+            strips[on_section].append(np.array([(x, y, z) for x, y in quad]))
+    meshes = []
+    for on_section in (False, True):
+        quads = strips[on_section]
+        vertices = np.concatenate(quads) if quads else np.zeros((0, 3))
+        faces = np.array(
+            [
+                f
+                for i in range(len(quads))
+                for f in ((4 * i, 4 * i + 1, 4 * i + 2), (4 * i, 4 * i + 2, 4 * i + 3))
+            ],
+            dtype=np.int64,
+        ).reshape(-1, 3)
+        meshes.append(trimesh.Trimesh(vertices=vertices, faces=faces, process=False))
+    return meshes[0], meshes[1]
 
 
 def shape_mesh(shape: Mesh) -> object:

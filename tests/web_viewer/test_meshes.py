@@ -118,3 +118,37 @@ def test_part_glb_is_made_once_per_part_colour_and_roughness(panda, monkeypatch)
     assert len(distinct) + 3 == len(made)  # each once, the rough one, the box twice
     assert all(a is b for a, b in zip(first, again, strict=True))
     assert rough != first[0] and rough[:4] == b"glTF"
+
+
+def test_grid_meshes_are_thin_strips_facing_up():
+    """A 3 m grid of 0.1 m cells and 0.5 m sections: 31 lines each way, of which 7 each way
+    are section lines (not drawn twice), two triangles a line, all facing +z at z = 0.0005."""
+    cells, sections = meshes.grid_meshes(3.0, 3.0, cell=0.1, section=0.5)
+
+    assert 2 * (31 - 7) * 2 == len(cells.faces)
+    assert 2 * 7 * 2 == len(sections.faces)
+    # the outermost lines (at +-1.5 m) are section lines, 6 mm wide
+    for mesh, reach in ((cells, 1.5), (sections, 1.503)):
+        np.testing.assert_allclose(
+            mesh.face_normals, np.tile([0.0, 0.0, 1.0], (len(mesh.faces), 1))
+        )
+        np.testing.assert_allclose(mesh.vertices[:, 2], 0.0005)
+        np.testing.assert_allclose(np.abs(mesh.vertices[:, :2]).max(), reach)
+    with pytest.raises(InputError, match="positive sizes"):
+        meshes.grid_meshes(3.0, 0.0, cell=0.1, section=0.5)
+
+
+def test_an_unlit_glb_carries_the_unlit_extension():
+    """``unlit=True`` marks the material KHR_materials_unlit (three.js draws it unshaded)."""
+    import json
+    import struct
+
+    cells, _ = meshes.grid_meshes(1.0, 1.0, cell=0.5, section=1.0)
+    glb = meshes.glb_bytes(cells, (0.5, 0.5, 0.5, 1.0), unlit=True)
+    length = struct.unpack("<I", glb[12:16])[0]
+    tree = json.loads(glb[20 : 20 + length])
+
+    assert "KHR_materials_unlit" in tree["extensionsUsed"]
+    assert {"KHR_materials_unlit": {}} == tree["materials"][0]["extensions"]
+    plain = meshes.glb_bytes(cells, (0.5, 0.5, 0.5, 1.0))
+    assert b"KHR_materials_unlit" not in plain
