@@ -660,15 +660,16 @@ class Viewer:
             )
         scene.configure_default_lights(enabled=True, cast_shadow=self._shadows)
         self._add_ground()
-        scene.add_frame("/robot", show_axes=False)
-        self._joint_nodes: dict[int, Any] = {}
+        # one node per visual part, posed in W at every frame (X_WG = X_WJ X_JG): no node per
+        # joint, so half the robot's nodes and messages for the browser to handle
+        self._robot_root = scene.add_frame("/robot", show_axes=False)
+        self._part_nodes: list[tuple[int, np.ndarray, Any]] = []
         for k, part in enumerate(visuals):
             j = part.parent_joint
-            if j not in self._joint_nodes:
-                self._joint_nodes[j] = scene.add_frame(f"/robot/joint{j}", show_axes=False)
-            xyz, wxyz = _xyz_wxyz(part.X_JG)
+            xyz, wxyz = _xyz_wxyz(part.X_JG)  # posed by the first render (select(0))
             glb = part_glb(part, roughness=0.5)
-            scene.add_glb(f"/robot/joint{j}/visual{k}", glb, position=xyz, wxyz=wxyz)
+            handle = scene.add_glb(f"/robot/visual{k}", glb, position=xyz, wxyz=wxyz)
+            self._part_nodes.append((j, np.asarray(part.X_JG, dtype=float), handle))
 
     def _add_ground(self) -> None:
         """The floor's grid (GROUND_SIZE m square, cells of GROUND_CELL m, sections of
@@ -819,8 +820,8 @@ class Viewer:
         frame = self.timeline.frame_at(t)
         with self.server.atomic():
             X_WJ = self.poser.joint_poses(frame.q)
-            for j, handle in self._joint_nodes.items():
-                xyz, wxyz = _xyz_wxyz(X_WJ[j])
+            for j, X_JG, handle in self._part_nodes:
+                xyz, wxyz = _xyz_wxyz(X_WJ[j] @ X_JG)
                 handle.position = xyz
                 handle.wxyz = wxyz
             changed = frame.scene_index != self._shown_scene
@@ -1017,8 +1018,7 @@ class Viewer:
 
         @self._gui_robot.on_update
         def _(_event) -> None:
-            for handle in self._joint_nodes.values():
-                handle.visible = bool(self._gui_robot.value)
+            self._robot_root.visible = bool(self._gui_robot.value)
 
         @self._gui_stage.on_update
         def _(_event) -> None:

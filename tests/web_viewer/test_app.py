@@ -61,6 +61,29 @@ def test_scene_nodes_follow_the_attach(viewer, demo):
     assert 0.14 < lifted[2] - at_rest[2] < 0.16
 
 
+def test_the_robot_parts_are_posed_by_forward_kinematics(viewer, demo, panda):
+    """Each visual part is one node at ``X_WJ(q) X_JG`` (no node per joint), and the robot's
+    toggle hides all of them at once (their common parent)."""
+    from tamp.core.transforms import pose_to_xyz_wxyz
+    from web_viewer.playback import RobotPoser
+
+    viewer.select(0)
+    t = 0.5 * Timeline(demo, 0).duration
+    viewer.set_time(t)
+    X_WG = RobotPoser(panda).visual_poses(viewer.frame().q)
+    names = [g.name for g in panda.visual_model.geometryObjects]
+
+    assert len(names) == len(viewer._part_nodes)
+    for name, (_, _, handle) in zip(names, viewer._part_nodes, strict=True):
+        xyz, wxyz = pose_to_xyz_wxyz(X_WG[name])
+        np.testing.assert_allclose(handle.position, xyz, atol=1e-9)
+        assert abs(abs(float(np.dot(handle.wxyz, wxyz))) - 1.0) < 1e-9  # q and -q: one rotation
+    viewer.set_robot_visible(False)
+    assert not viewer._robot_root.visible
+    viewer.set_robot_visible(True)
+    assert viewer._robot_root.visible
+
+
 def test_playback_advances_and_stops_at_the_end(viewer):
     """Playing at 4x speed without looping reaches the end and pauses there."""
     viewer.select(0)
