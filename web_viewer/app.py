@@ -59,7 +59,15 @@ from web_viewer.inspector import (
     stage_label,
     stage_tree_markdown,
 )
-from web_viewer.meshes import DETAIL, glb_bytes, robot_visuals, shape_mesh
+from web_viewer.markers import MarkerLayer
+from web_viewer.meshes import (
+    DETAIL,
+    glb_bytes,
+    grid_meshes,
+    part_glb,
+    robot_visuals,
+    shape_mesh,
+)
 from web_viewer.overlays import COMPARE_GHOST, FailureOverlay, GhostRobot, add_shape, failure_view
 from web_viewer.physics import PhysicsRecord, physics_of
 from web_viewer.playback import Frame, RobotPoser, Timeline, object_poses
@@ -73,6 +81,12 @@ FPS = 30.0
 #: where the camera starts (world frame, m) and what it looks at
 CAMERA_POSITION = (1.75, -1.35, 1.15)
 CAMERA_LOOK_AT = (0.4, 0.05, 0.3)
+#: the floor's grid: its size, cell and section (m), centre (W, m) and line colours (RGB)
+GROUND_SIZE = 3.0
+GROUND_CELL = 0.1
+GROUND_SECTION = 0.5
+GROUND_CENTRE = (0.3, 0.0, 0.0)
+GROUND_COLORS = ((215, 215, 215), (160, 160, 160))
 #: where the objects of a solution with a physics replay come from
 PHYSICS_MODES = ("planned", "simulated", "both")
 #: colour of the simulated objects drawn beside the planned ones, and of the liquid
@@ -82,13 +96,11 @@ LIQUID = (40, 110, 255)
 NO_STAGE = "(choose a stage)"
 NO_ENTRY = "(choose one to show it)"
 NO_COMPARE = "(none)"
-
-
-def viser_icon(name: str) -> Any:
-    """The viser icon ``name`` (such as ``"PLAYER_PLAY"``)."""
-    import viser
-
-    return getattr(viser.Icon, name)
+#: the buttons' labels: a symbol in the text, not a viser icon (the first icon a process uses
+#: costs ~0.15 s of reading viser's icon archive, on the first start's clock)
+PLAY_LABEL = "▶ Play"
+PAUSE_LABEL = "⏸ Pause"
+STOP_LABEL = "■ Stop planning"
 
 
 def _rgb(rgba: Iterable[float]) -> tuple[int, int, int]:
@@ -335,7 +347,6 @@ class Viewer:
         self._t = 0.0
         self._shown_key: tuple | None = None
         self._objects: dict[str, tuple[Any, tuple]] = {}
-        self._markers: list[tuple[str, Any]] = []
         self._shown_scene: int | None = None
         self._object_count = 0
         self._environment_map = environment_map
@@ -358,6 +369,7 @@ class Viewer:
         self.render_seconds = 0.0
 
         self.server = viser.ViserServer(host=host, port=port, label="tamp viewer", verbose=False)
+        self._markers = MarkerLayer(self.server)
         try:
             self._build_scene(visuals)
             self._failure = FailureOverlay(
@@ -481,6 +493,15 @@ class Viewer:
         :data:`~web_viewer.inspector.MARKER_CATEGORIES`)."""
         self._gui_markers[category].value = bool(visible)
 
+    @property
+    def marker_counts(self) -> dict[str, int]:
+        """How many markers of each category the record shown draws."""
+        return self._markers.counts
+
+    def markers_visible(self, category: str) -> bool:
+        """Whether the markers of ``category`` are drawn (False when there are none)."""
+        return self._markers.visible(category)
+
     def compare(self, index: int | None) -> None:
         """Draw solution ``index`` of ``file.solutions`` as a ghost beside the one playing, at
         the same time (None: stop comparing)."""
@@ -523,15 +544,13 @@ class Viewer:
             if self._t >= self.timeline.duration:
                 self.set_time(0.0)
             self._playing = True
-            self._gui_play.label = "Pause"
-            self._gui_play.icon = viser_icon("PLAYER_PAUSE")
+            self._gui_play.label = PAUSE_LABEL
 
     def pause(self) -> None:
         """Stop playback where it is."""
         with self._lock:
             self._playing = False
-            self._gui_play.label = "Play"
-            self._gui_play.icon = viser_icon("PLAYER_PLAY")
+            self._gui_play.label = PLAY_LABEL
 
     def set_robot_visible(self, visible: bool) -> None:
         """Show or hide the robot."""
@@ -640,26 +659,48 @@ class Viewer:
                 intensity=1.6,
             )
         scene.configure_default_lights(enabled=True, cast_shadow=self._shadows)
-        scene.add_grid(
-            "/ground",
-            width=3.0,
-            height=3.0,
-            cell_size=0.1,
-            section_size=0.5,
-            position=(0.3, 0.0, 0.0),
-            cell_color=(215, 215, 215),
-            section_color=(160, 160, 160),
-            shadow_opacity=0.2,
-        )
-        scene.add_frame("/robot", show_axes=False)
-        self._joint_nodes: dict[int, Any] = {}
+        self._add_ground()
+        # one node per visual part, posed in W at every frame (X_WG = X_WJ X_JG): no node per
+        # joint, so half the robot's nodes and messages for the browser to handle
+        self._robot_root = scene.add_frame("/robot", show_axes=False)
+        self._part_nodes: list[tuple[int, np.ndarray, Any]] = []
         for k, part in enumerate(visuals):
             j = part.parent_joint
-            if j not in self._joint_nodes:
-                self._joint_nodes[j] = scene.add_frame(f"/robot/joint{j}", show_axes=False)
-            xyz, wxyz = _xyz_wxyz(part.X_JG)
-            glb = glb_bytes(part.mesh, part.rgba, roughness=0.5)
-            scene.add_glb(f"/robot/joint{j}/visual{k}", glb, position=xyz, wxyz=wxyz)
+            xyz, wxyz = _xyz_wxyz(part.X_JG)  # posed by the first render (select(0))
+            glb = part_glb(part, roughness=0.5)
+            handle = scene.add_glb(f"/robot/visual{k}", glb, position=xyz, wxyz=wxyz)
+            self._part_nodes.append((j, np.asarray(part.X_JG, dtype=float), handle))
+
+    def _add_ground(self) -> None:
+        """The floor's grid (GROUND_SIZE m square, cells of GROUND_CELL m, sections of
+        GROUND_SECTION m, centred at GROUND_CENTRE in W). With shadows on, viser's grid, which
+        shows them; else its lines as two unlit meshes, which cost a software-rendering
+        browser only the pixels of the lines and no shader of their own (viser's grid shades
+        every pixel of its plane with a lit shader)."""
+        scene = self.server.scene
+        if self._shadows:
+            scene.add_grid(
+                "/ground",
+                width=GROUND_SIZE,
+                height=GROUND_SIZE,
+                cell_size=GROUND_CELL,
+                section_size=GROUND_SECTION,
+                position=GROUND_CENTRE,
+                cell_color=GROUND_COLORS[0],
+                section_color=GROUND_COLORS[1],
+                shadow_opacity=0.2,
+            )
+            return
+        scene.add_frame("/ground", show_axes=False, position=GROUND_CENTRE)
+        meshes = grid_meshes(GROUND_SIZE, GROUND_SIZE, cell=GROUND_CELL, section=GROUND_SECTION)
+        for name, mesh, colour in zip(("cells", "sections"), meshes, GROUND_COLORS, strict=True):
+            rgba = (*(c / 255.0 for c in colour), 1.0)
+            scene.add_glb(
+                f"/ground/{name}",
+                glb_bytes(mesh, rgba, unlit=True),
+                cast_shadow=False,
+                receive_shadow=False,
+            )
 
     def _sync_objects(self, scene: Scene) -> None:
         """Make the object nodes match ``scene`` (add, replace, remove)."""
@@ -682,7 +723,10 @@ class Viewer:
         opacity = None if obj.color[3] >= 1.0 else float(obj.color[3])
         shape = obj.shape
         if isinstance(shape, Box):
-            return scene.add_box(node, color=colour, dimensions=shape.size, opacity=opacity)
+            # smooth shading looks the same on a box and shares the other shapes' shader
+            return scene.add_box(
+                node, color=colour, dimensions=shape.size, opacity=opacity, flat_shading=False
+            )
         if isinstance(shape, Cylinder):
             return scene.add_cylinder(
                 node, radius=shape.radius, height=shape.length, color=colour, opacity=opacity
@@ -693,9 +737,6 @@ class Viewer:
         return scene.add_glb(node, glb_bytes(shape_mesh(shape), obj.color))
 
     def _show_markers(self, sol: SolutionRecord) -> None:
-        for _, handle in self._markers:
-            handle.remove()
-        self._markers = []
         markers: list[tuple[int | None, Marker]] = []
         if all(seg.solution != sol.id for seg in sol.segments):
             markers.extend(
@@ -703,54 +744,10 @@ class Viewer:
             )  # else the solution is its own segment
         for seg in sol.segments:
             markers.extend((seg.stage, m) for m in seg.markers)
-        for i, (stage, m) in enumerate(markers):
-            category = marker_category(self.file, stage, m)
-            visible = bool(self._gui_markers[category].value)
-            handle = self._add_marker(f"/markers/m{i}", m, visible)
-            if handle is not None:
-                self._markers.append((category, handle))
-
-    def _add_marker(self, node: str, marker: Marker, visible: bool) -> Any:
-        scene = self.server.scene
-        data = marker.data
-        try:
-            if marker.kind == "frame" and "X_WF" in data:
-                xyz, wxyz = _xyz_wxyz(np.asarray(data["X_WF"], dtype=float))
-                return scene.add_frame(
-                    node,
-                    axes_length=0.06,
-                    axes_radius=0.003,
-                    position=xyz,
-                    wxyz=wxyz,
-                    visible=visible,
-                )
-            if marker.kind == "point" and "xyz" in data:
-                return scene.add_icosphere(
-                    node,
-                    radius=0.01,
-                    color=(230, 60, 60),
-                    position=tuple(data["xyz"]),
-                    visible=visible,
-                )
-            if marker.kind == "arrow" and "start" in data and "end" in data:
-                points = np.array([[data["start"], data["end"]]], dtype=np.float32)
-                if not np.isfinite(points).all() or points.shape != (1, 2, 3):
-                    raise ValueError("an arrow needs a start and an end of 3 numbers each")
-                return scene.add_arrows(
-                    node,
-                    points,
-                    colors=(240, 160, 20),
-                    shaft_radius=0.004,
-                    head_radius=0.01,
-                    head_length=0.02,
-                    visible=visible,
-                )
-            if marker.kind == "text" and "xyz" in data:
-                text = str(data.get("text", marker.name))
-                return scene.add_label(node, text, position=tuple(data["xyz"]), visible=visible)
-        except (TypeError, ValueError) as error:
-            log.warning("marker %r (%s) not shown: %s", marker.name, marker.kind, error)
-        return None
+        visible = {c: bool(box.value) for c, box in self._gui_markers.items()}
+        self._markers.show(
+            [(marker_category(self.file, stage, m), m) for stage, m in markers], visible
+        )
 
     def _show_physics(self, record: PhysicsRecord | None) -> None:
         """Prepare the nodes of a solution's physics replay: simulated copies of the tracked
@@ -823,8 +820,8 @@ class Viewer:
         frame = self.timeline.frame_at(t)
         with self.server.atomic():
             X_WJ = self.poser.joint_poses(frame.q)
-            for j, handle in self._joint_nodes.items():
-                xyz, wxyz = _xyz_wxyz(X_WJ[j])
+            for j, X_JG, handle in self._part_nodes:
+                xyz, wxyz = _xyz_wxyz(X_WJ[j] @ X_JG)
                 handle.position = xyz
                 handle.wxyz = wxyz
             changed = frame.scene_index != self._shown_scene
@@ -929,9 +926,7 @@ class Viewer:
         if self._on_stop is not None:
             with gui.add_folder("Planning"):
                 self._gui_status = gui.add_markdown(self._status)
-                self._gui_stop = gui.add_button(
-                    "Stop planning", icon=viser_icon("PLAYER_STOP"), color="red"
-                )
+                self._gui_stop = gui.add_button(STOP_LABEL, color="red")
                 self._gui_stop.disabled = not self._running
         with gui.add_folder("Task"):
             self._gui_task = gui.add_markdown(_task_markdown(self.file))
@@ -940,7 +935,7 @@ class Viewer:
             self._set_solution_options()
             self._gui_details = gui.add_markdown("")
         with gui.add_folder("Playback"):
-            self._gui_play = gui.add_button("Play", icon=viser_icon("PLAYER_PLAY"))
+            self._gui_play = gui.add_button(PLAY_LABEL)
             self._gui_time = gui.add_slider(
                 "Time (s)", min=0.0, max=1.0, step=0.01, initial_value=0.0
             )
@@ -1023,8 +1018,7 @@ class Viewer:
 
         @self._gui_robot.on_update
         def _(_event) -> None:
-            for handle in self._joint_nodes.values():
-                handle.visible = bool(self._gui_robot.value)
+            self._robot_root.visible = bool(self._gui_robot.value)
 
         @self._gui_stage.on_update
         def _(_event) -> None:
@@ -1052,9 +1046,7 @@ class Viewer:
         for category, box in self._gui_markers.items():
 
             def toggle(_event, category: str = category, box: Any = box) -> None:
-                for c, handle in self._markers:
-                    if c == category:
-                        handle.visible = bool(box.value)
+                self._markers.set_visible(category, bool(box.value))
 
             box.on_update(toggle)
 

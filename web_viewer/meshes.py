@@ -38,8 +38,10 @@ __all__ = [
     "VisualPart",
     "decimate",
     "glb_bytes",
+    "grid_meshes",
     "load_mesh",
     "mesh_cache_path",
+    "part_glb",
     "robot_visuals",
     "shape_mesh",
     "warm_mesh_cache",
@@ -53,13 +55,16 @@ class VisualPart:
     """One visual geometry of the robot: ``name``, ``parent_joint`` (pinocchio joint index),
     pose ``X_JG`` in that joint's frame (4x4), the mesh (a ``trimesh.Trimesh``, already
     scaled, in G) and its colour: ``rgba`` in [0, 1], or None when the mesh carries its own
-    vertex colours (sampled from its texture)."""
+    vertex colours (sampled from its texture). ``source`` names the mesh file, its scale and
+    the detail it was drawn at (None for a primitive), so the same part of another start can
+    reuse its glTF bytes (:func:`part_glb`)."""
 
     name: str
     parent_joint: int
     X_JG: np.ndarray
     mesh: object
     rgba: tuple[float, float, float, float] | None
+    source: tuple | None = None
 
 
 def _has_own_colours(mesh) -> bool:
@@ -104,10 +109,13 @@ def load_mesh(path: str | Path, scale=(1.0, 1.0, 1.0)):
     return mesh
 
 
-def glb_bytes(mesh, rgba=None, *, roughness: float = 0.6, metallic: float = 0.0) -> bytes:
+def glb_bytes(
+    mesh, rgba=None, *, roughness: float = 0.6, metallic: float = 0.0, unlit: bool = False
+) -> bytes:
     """``mesh`` as a binary glTF with normals and one PBR material: base colour ``rgba`` (in
     [0, 1]; None: white, so the mesh's vertex colours show as they are), ``roughness`` and
-    ``metallic`` in [0, 1].
+    ``metallic`` in [0, 1]; ``unlit``: drawn in its colour whatever the lights
+    (``KHR_materials_unlit``, a basic material in three.js).
 
     Why not trimesh's own export alone: it writes no material for vertex-coloured meshes, and
     glTF's default material is fully metallic, which renders black without an environment map.
@@ -127,6 +135,11 @@ def glb_bytes(mesh, rgba=None, *, roughness: float = 0.6, metallic: float = 0.0)
         }
         if base[3] < 1.0:
             material["alphaMode"] = "BLEND"
+        if unlit:
+            material["extensions"] = {"KHR_materials_unlit": {}}
+            used = tree.setdefault("extensionsUsed", [])
+            if "KHR_materials_unlit" not in used:
+                used.append("KHR_materials_unlit")
         tree["materials"] = [material]
         for m in tree.get("meshes", []):
             for primitive in m.get("primitives", []):
@@ -332,13 +345,17 @@ def robot_visuals(
     parts = []
     for g in robot.visual_model.geometryObjects:
         path = getattr(g, "meshPath", "") or ""
+        source = None
         if path and Path(path).is_file():
             scale = tuple(float(v) for v in np.asarray(g.meshScale, dtype=float).reshape(-1))
+            resolved = str(Path(path).resolve())
             try:
-                mesh = _visual_mesh(str(Path(path).resolve()), scale, detail).copy()
+                mesh = _visual_mesh(resolved, scale, detail).copy()
             except InputError as error:
                 log.warning("robot %s: visual %s left out: %s", robot.name, g.name, error)
                 continue
+            st = os.stat(resolved)
+            source = (resolved, st.st_size, st.st_mtime_ns, scale, detail)
         else:
             mesh = _primitive(g.geometry)
             if mesh is None:
@@ -351,22 +368,105 @@ def robot_visuals(
             rgba = (float(use[0]), float(use[1]), float(use[2]), float(use[3]))
             _plain(mesh)
         X_JG = np.array(g.placement.homogeneous)
-        parts.append(VisualPart(g.name, int(g.parentJoint), X_JG, mesh, rgba))
+        parts.append(VisualPart(g.name, int(g.parentJoint), X_JG, mesh, rgba, source))
     return parts
+
+
+#: glTF bytes of robot parts made in this process, by (source, colour, roughness)
+_PART_GLBS: dict[tuple, bytes] = {}
+#: at most this many kept (a robot has tens of parts)
+MAX_PART_GLBS = 256
+
+
+def part_glb(part: VisualPart, *, roughness: float = 0.6) -> bytes:
+    """``part``'s mesh as binary glTF (:func:`glb_bytes` with its colour and ``roughness``),
+    made once per process for a part read from a mesh file: the next viewer started in
+    the process (or the next :meth:`~web_viewer.app.Viewer.load`) sends the same bytes."""
+    if part.source is None:
+        return glb_bytes(part.mesh, part.rgba, roughness=roughness)
+    key = (part.source, part.rgba, float(roughness))
+    glb = _PART_GLBS.get(key)
+    if glb is None:
+        glb = glb_bytes(part.mesh, part.rgba, roughness=roughness)
+        if len(_PART_GLBS) >= MAX_PART_GLBS:
+            _PART_GLBS.clear()
+        _PART_GLBS[key] = glb
+    return glb
 
 
 def warm_mesh_cache(robot, *, detail: float = DETAIL) -> float:
     """Make sure the disk cache (:func:`mesh_cache_path`) holds ``robot``'s visual meshes at
     ``detail`` (the texture colours sampled and the meshes decimated: 3-4 s for the Panda the
-    first time on a machine, then nothing) and return the seconds it took. The meshes are not
-    kept in this process's memory, so the next :func:`robot_visuals` reads them from disk as a
-    new process would; a setup step, like compiling kernels, that a benchmark reports apart."""
+    first time on a machine, then nothing) and return the seconds it took. The meshes (and
+    their glTF bytes, :func:`part_glb`) are not kept in this process's memory, so the next
+    :func:`robot_visuals` reads them from disk as a new process would; a setup step, like
+    compiling kernels, that a benchmark reports apart."""
     import time
 
     t0 = time.perf_counter()
     robot_visuals(robot, detail=detail)
     _visual_mesh.cache_clear()
+    _PART_GLBS.clear()
     return time.perf_counter() - t0
+
+
+def grid_meshes(
+    width: float,
+    height: float,
+    *,
+    cell: float,
+    section: float,
+    cell_width: float = 0.003,
+    section_width: float = 0.006,
+    z: float = 0.0005,
+) -> tuple[object, object]:
+    """The lines of a ``width`` x ``height`` grid (m, centred on the origin, in the plane at
+    height ``z``) as two triangle meshes of thin flat strips facing +z: the cell lines every
+    ``cell`` m (``cell_width`` wide) and the section lines every ``section`` m
+    (``section_width`` wide; a section line is not drawn as a cell line too). A strip has
+    two triangles, so a 3 m grid of 0.1 m cells is a few hundred triangles that fill only
+    the pixels of its lines (viser's grid shades every pixel of its plane)."""
+    import trimesh
+
+    if not (width > 0 and height > 0 and cell > 0 and section > 0):
+        raise InputError(f"a grid needs positive sizes, got {width}, {height}, {cell}, {section}")
+    strips: dict[bool, list[np.ndarray]] = {False: [], True: []}
+    for extent, other, axis in ((width, height, 0), (height, width, 1)):
+        count = round(extent / cell)
+        for k in range(count + 1):
+            offset = -0.5 * extent + k * cell
+            on_section = abs(offset / section - round(offset / section)) < 1e-6
+            half = 0.5 * (section_width if on_section else cell_width)
+            a, b = -0.5 * other, 0.5 * other
+            if axis == 0:  # a line along y at x = offset
+                quad = [
+                    (offset - half, a),
+                    (offset + half, a),
+                    (offset + half, b),
+                    (offset - half, b),
+                ]
+            else:  # a line along x at y = offset
+                quad = [
+                    (a, offset - half),
+                    (b, offset - half),
+                    (b, offset + half),
+                    (a, offset + half),
+                ]
+            strips[on_section].append(np.array([(x, y, z) for x, y in quad]))
+    meshes = []
+    for on_section in (False, True):
+        quads = strips[on_section]
+        vertices = np.concatenate(quads) if quads else np.zeros((0, 3))
+        faces = np.array(
+            [
+                f
+                for i in range(len(quads))
+                for f in ((4 * i, 4 * i + 1, 4 * i + 2), (4 * i, 4 * i + 2, 4 * i + 3))
+            ],
+            dtype=np.int64,
+        ).reshape(-1, 3)
+        meshes.append(trimesh.Trimesh(vertices=vertices, faces=faces, process=False))
+    return meshes[0], meshes[1]
 
 
 def shape_mesh(shape: Mesh) -> object:
