@@ -184,7 +184,8 @@ class ModifyScene(Propagator):
         action = self.operations[0].action
         scene = state.scene
         try:
-            objects = [n for op in self.operations for n in self._objects(op)]
+            # each object once, in order (two operations on one object name it once)
+            objects = list(dict.fromkeys(n for op in self.operations for n in self._objects(op)))
             for op in ops:
                 kind = op.action
                 if backward:

@@ -169,6 +169,19 @@ def test_allow_then_forbid_collisions_with_the_end_effector(panda, start):
     assert not _only(forbid).end.state.scene.allowed
 
 
+def test_a_change_of_two_operations_names_its_object_once(panda, start):
+    """Allowing the can against the end effector and against the table (two operations, as
+    Pick's ``allow contact`` does) lists the can once, and every pair."""
+    allow = ModifyScene("allow").allow_collisions("can").allow_collisions("can", "table")
+    _task(panda, FixedState("s", start), allow).plan(timeout=5.0)
+
+    change = _only(allow).scene_change
+
+    assert ("can",) == tuple(change.objects)
+    assert ["can", "table"] in change.details["pairs"]
+    assert ["can", "panda_hand"] in change.details["pairs"]
+
+
 def test_one_modify_scene_makes_one_kind_of_change():
     """Mixing an attach and an allow in one stage is refused, naming both."""
     with pytest.raises(InputError, match=r"already does attach.*allow_collision"):
