@@ -362,6 +362,10 @@ class StageJobs:
         task = stage._task
         props = stage._interface_props
         saved = [p.from_interface for p in props]
+        # (a stage's compute may draw from its own random stream before its solver call: the
+        # look must leave the stream where it was, or the real call would draw other numbers)
+        rng = stage._rng
+        rng_state = None if rng is None else rng.bit_generator.state
         stage._task = _PeekTask(task)
         self.peeking = True
         try:
@@ -384,5 +388,9 @@ class StageJobs:
             stage._task = task
             for p, v in zip(props, saved, strict=True):
                 p.from_interface = v
+            if rng is None:
+                stage._rng = None  # (made by the look: the real call makes the same afresh)
+            else:
+                rng.bit_generator.state = rng_state
         self._peeked[k] = cap
         return cap

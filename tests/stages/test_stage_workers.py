@@ -5,11 +5,13 @@ The determinism across N on a real task is tested in tests/tasks/test_plan_worke
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from stages import Task
-from stages.builtin import Connect, FixedState, set_robot
+from stages import Generator, Task
+from stages.builtin import Connect, FixedState, MoveTo, set_robot
 from stages.solvers import JointInterpolationPlanner
 from stages.testing import FaultySolver
 from stages.worker_pool import scene_from_value, scene_to_value
@@ -147,3 +149,66 @@ def test_a_worker_that_dies_is_reported_and_replaced(panda):
     assert "died (exit code 7)" in failure.comment
     again = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
     assert again
+
+
+class _Starts(Generator):
+    """Spawns the given robot states, all in its one compute call (so that the stage after it
+    has several waiting inputs, which a pass looks ahead at)."""
+
+    def __init__(self, name: str, states: list[RobotState]) -> None:
+        super().__init__(name)
+        self.states = states
+        self._next = 0
+
+    def reset(self) -> None:
+        super().reset()
+        self._next = 0
+
+    def can_compute(self) -> bool:
+        return self._next < len(self.states)
+
+    def compute(self) -> None:
+        for state in self.states:
+            self.spawn(state)
+        self._next = len(self.states)
+
+
+class _DrawingMove(MoveTo):
+    """A MoveTo that draws a number from its own random stream before its solver call and
+    writes it into its result's message (so into its solution's comment)."""
+
+    def plan_with(self, state, goal, group, forward):
+        draw = float(self.rng.random())
+        result = super().plan_with(state, goal, group, forward)
+        return dataclasses.replace(result, message=f"{result.message} draw {draw!r}")
+
+
+def test_a_look_ahead_leaves_a_stages_random_stream_where_it_was(panda):
+    """With workers the pass looks at a stage's waiting inputs before it computes them (its
+    compute code runs up to the solver call): a stage that draws from its own stream there
+    draws the same numbers as without workers."""
+
+    def task() -> Task:
+        scene = _scene()
+        hand = panda.group_indices("hand")
+        starts = []
+        for k in range(3):
+            q = panda.named_pose("ready")
+            q[hand] = 0.01 * (k + 1)
+            starts.append(RobotState(scene, q, panda.joint_names))
+        t = Task(
+            "draws",
+            _Starts("starts", starts),
+            _DrawingMove("move", "ready", JointInterpolationPlanner(), direction="forward"),
+        )
+        set_robot(t, panda)
+        return t
+
+    one, two = task(), task()
+    one.plan(None, timeout=BUDGET_S)
+    result = two.plan(None, timeout=BUDGET_S, workers=2)
+
+    comments = [s.comment for s in one.find_child("move").solutions]
+    assert len(comments) == 3 and all(" draw " in c for c in comments)
+    assert result.jobs is not None and result.jobs.submitted > 0
+    assert [s.comment for s in two.find_child("move").solutions] == comments
