@@ -35,6 +35,7 @@ from tamp.errors import InputError, TampError
 BENCHMARKS: dict[str, str] = {
     "kernel": "tamp.bench.kernel",
     "mbm": "tamp.bench.mbm",
+    "mbm-convert": "tamp.bench.mbm_convert",
     "local": "tamp.bench.local",
     "stages": "stages.bench",
     "grasps": "grasping.bench",
