@@ -1183,7 +1183,7 @@ def motion_begin(
 @nb.njit(**_NO_REFCOUNT)
 def motion_compiled(
     q0, q1, levers, resolution, continuous, model, exact, padding, found, queue, ivals, ctrl,
-    tcur, undecided, out, rates, work, clock,
+    tcur, undecided, out, rates, work, clock, end_free,
 ):  # fmt: skip
     """The whole check of the motion ``q0 -> q1`` for a compiled caller (a planner) that holds
     the unpacked model, the exact shapes and the scratch across motions: what
@@ -1193,6 +1193,17 @@ def motion_compiled(
     them first). Returns ``(code, t, steps)`` as :func:`motion_begin` does
     (MOTION_SCRATCH_SHORT: grow ``found`` and ``queue`` to ``steps + 1`` and ``2 * steps + 2``
     and call again).
+
+    ``end_free``: the caller has just classified ``q1`` free with the same ``padding`` (the
+    planners check a new end alone first, where most failing motions fail). A discrete check
+    (``continuous`` False) then takes the end as a proven grid state and starts at the grid's
+    midpoints, instead of evaluating the end a second time for its clearance: the same verdict
+    (a discrete check is free exactly when every grid state is), one state fewer per motion.
+    Measured on the compiled RRT-Connect's motions (the same trees and paths): 8 % fewer
+    states on cage (mean 2811 to 2583 a plan) and 10-15 % less planning time on cage and
+    bookshelf_thin (min-of-8 CPU time per problem, alternating A/B). The motion is then
+    proven free continuously (``ctrl[CTRL_PROVEN]``) only when its other states' clearances
+    cover it. Ignored by a continuous check, which needs the end's clearance.
 
     Compiled without reference counting, like :func:`_check_motion_core`: with it, taking the
     arrays out of the three tuples cost an atomic count per array, in and out, on every
@@ -1209,6 +1220,10 @@ def motion_compiled(
     for p in range(cache_ok.shape[0]):  # the pair cache holds for one motion only
         cache_ok[p] = False
     motion_start(steps, False, found, queue, ctrl, tcur, continuous)
+    if end_free and not continuous:
+        found[steps] = True  # (steps >= 1: grid state ``steps`` is the end)
+        ctrl[_FOUND] += 1
+        ctrl[_NEXT_K] = -1  # the bisection begins at the grid's midpoint
     code, t = _check_motion_core(
         q0, q1, rates, levers, steps, model, exact, True, padding, found, queue, ivals, ctrl,
         tcur, undecided, out, work, clock,
