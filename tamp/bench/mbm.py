@@ -31,7 +31,7 @@ import numpy as np
 
 from tamp.bench.mbm_data import benchmarks_dir, load_mbm_sets
 from tamp.bench.mbm_ray import run_ray
-from tamp.bench.mbm_run import CHECK_RESOLUTION, run_problem
+from tamp.bench.mbm_run import CHECK_RESOLUTION, run_problem, warm_up
 from tamp.errors import InputError
 from tamp.motion.planning import SIMPLIFIERS
 
@@ -85,10 +85,7 @@ def run(
         )
     first = next(problems for problems in problem_sets.values() if problems)[0]
     # compile (or load) everything first, the planner too: a straight line would skip it
-    run_problem(
-        first, planner=planner, time_limit=time_limit, seed=seed, validate=False,
-        direct_connection=False, simplifier=simplifier,
-    )  # fmt: skip
+    warm_up(first, planner=planner, time_limit=time_limit, seed=seed, simplifier=simplifier)
     per_set: dict[str, dict] = {}
     rows_all: list[dict] = []
     for name, problems in problem_sets.items():

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp.bench.mbm_data import MBMProblem, load_mbm_sets
-from tamp.bench.mbm_run import run_problem
+from tamp.bench.mbm_run import run_problem, warm_up
 from tamp.errors import InputError
 
 __all__ = ["run_ray"]
@@ -49,7 +49,7 @@ class _Worker:
         self.options = dict(options)  # run_problem's planner, time_limit, seed, simplifier
 
     def warm_up(self, problem: MBMProblem) -> bool:
-        run_problem(problem, validate=False, direct_connection=False, **self.options)
+        warm_up(problem, **self.options)
         return True
 
     def plan(self, problems: list[MBMProblem]) -> list[dict[str, Any]]:
@@ -86,7 +86,7 @@ def run_ray(
     }
 
     # the baseline: one process, warmed up first
-    run_problem(problems[0], validate=False, direct_connection=False, **options)
+    warm_up(problems[0], **options)
     t0 = time.perf_counter()
     local = {p.name: run_problem(p, **options) for p in problems}
     one_s = time.perf_counter() - t0

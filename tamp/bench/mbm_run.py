@@ -19,7 +19,7 @@ from tamp.bench.mbm_data import MBMProblem, mbm_robot
 from tamp.core.collision import CollisionChecker
 from tamp.motion.planning import PlanningProblem, plan
 
-__all__ = ["CHECK_RESOLUTION", "dense_exact_check", "run_problem"]
+__all__ = ["CHECK_RESOLUTION", "dense_exact_check", "run_problem", "warm_up"]
 
 log = logging.getLogger(__name__)
 
@@ -94,6 +94,19 @@ def dense_exact_check(checker: CollisionChecker, path: np.ndarray) -> bool:
             stack.append((tm, t1, pm, p1))
             stack.append((t0, tm, p0, pm))
     return True
+
+
+def warm_up(problem: MBMProblem, **options) -> None:
+    """Compile (or load) every kernel planning can run before anything is timed: the project's
+    warm-up (:func:`tamp.warmup.warm_up`, every specialisation the planners use, such as the
+    continuous motion check that certifies a path the shortcutter left uncertified: loaded
+    from numba's cache inside the first problem that needed it, it had cost that problem
+    0.1-0.2 s), then ``problem`` planned once without its straight line (so the planner runs)
+    with ``run_problem``'s ``options``."""
+    from tamp.warmup import warm_up as warm_up_kernels
+
+    warm_up_kernels(mbm_robot())
+    run_problem(problem, validate=False, direct_connection=False, **options)
 
 
 def run_problem(
