@@ -1199,9 +1199,10 @@ def motion_compiled(
     (``continuous`` False) then takes the end as a proven grid state and starts at the grid's
     midpoints, instead of evaluating the end a second time for its clearance: the same verdict
     (a discrete check is free exactly when every grid state is), one state fewer per motion.
-    Measured on the compiled RRT-Connect's motions (the same trees and paths): 8 % fewer
-    states on cage (mean 2811 to 2583 a plan) and 10-15 % less planning time on cage and
-    bookshelf_thin (min-of-8 CPU time per problem, alternating A/B). The motion is then
+    Measured on the seven MotionBenchMaker sets (the same trees and paths, states per plan
+    with its shortening, mean): 8 % fewer on cage (2811 to 2583) and bookshelf_small, 2-3 % on
+    the others; planning time 10-15 % less on cage and bookshelf_thin in one alternating A/B
+    of min-of-8 CPU times, within the noise in another. The motion is then
     proven free continuously (``ctrl[CTRL_PROVEN]``) only when its other states' clearances
     cover it. Ignored by a continuous check, which needs the end's clearance.
 
