@@ -27,6 +27,7 @@ __all__ = [
     "check_positive",
     "check_scale",
     "goal_q",
+    "goal_vectors",
     "group_joints",
     "ik_goals",
     "pair_text",
@@ -219,6 +220,40 @@ def ik_goals(
         pairs[0] if pairs else None,
         MotionStatus.INVALID_GOAL,
     )
+
+
+def goal_vectors(
+    robot: RobotModel,
+    goal: Goal,
+    q0: np.ndarray,
+    group: str,
+    checker: CollisionChecker,
+    rng: np.random.Generator,
+    *,
+    max_solutions: int,
+    min_distance: float,
+    time_limit: float,
+) -> list[np.ndarray] | SolverResult:
+    """The full joint vectors a joint or pose goal stands for: a joint goal's own vector
+    (:func:`goal_q`), or up to ``max_solutions`` collision-free IK solutions of a pose goal
+    (:func:`ik_goals`); when a pose goal has none, the failed result that says why."""
+    if not isinstance(goal, PoseGoal):
+        assert isinstance(goal, JointGoal)
+        return [goal_q(robot, goal, q0, group)]
+    goals, message, pair, status = ik_goals(
+        robot,
+        goal,
+        q0,
+        group,
+        checker,
+        rng,
+        max_solutions=max_solutions,
+        min_distance=min_distance,
+        time_limit=time_limit,
+    )
+    if not goals:
+        return SolverResult(False, None, q0[None, :], message, pair, 0.0, status=status)
+    return goals
 
 
 class Solver:

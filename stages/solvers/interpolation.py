@@ -13,8 +13,7 @@ from stages.solvers.base import (
     SolverResult,
     check_positive,
     check_scale,
-    goal_q,
-    ik_goals,
+    goal_vectors,
     solver_budget,
     start_q,
 )
@@ -73,24 +72,20 @@ class JointInterpolationPlanner(Solver):
         robot = checker.robot
         q0 = start_q(robot, start)
         deadline = time.perf_counter() + solver_budget(budget)
-        if isinstance(goal, PoseGoal):
-            goals, message, pair, status = ik_goals(
-                robot,
-                goal,
-                q0,
-                group,
-                checker,
-                rng,
-                max_solutions=1,
-                min_distance=0.1,
-                time_limit=solver_budget(budget),
-            )
-            if not goals:
-                return SolverResult(False, None, q0[None, :], message, pair, 0.0, status=status)
-            q1 = goals[0]
-        else:
-            assert isinstance(goal, JointGoal)
-            q1 = goal_q(robot, goal, q0, group)
+        goals = goal_vectors(
+            robot,
+            goal,
+            q0,
+            group,
+            checker,
+            rng,
+            max_solutions=1,
+            min_distance=0.1,
+            time_limit=solver_budget(budget),
+        )
+        if isinstance(goals, SolverResult):
+            return goals
+        q1 = goals[0]
         motion = interpolate(
             robot, checker, q0, q1, resolution=self.resolution, max_step=self.max_step
         )

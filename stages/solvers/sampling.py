@@ -16,8 +16,7 @@ from stages.solvers.base import (
     SolverResult,
     check_positive,
     check_scale,
-    goal_q,
-    ik_goals,
+    goal_vectors,
     solver_budget,
     start_q,
 )
@@ -112,23 +111,19 @@ class SamplingPlanner(Solver):
         q0 = start_q(robot, start)
         budget = min(solver_budget(budget), self.time_limit)
         deadline = time.perf_counter() + budget  # for the whole call: IK, planning and timing
-        if isinstance(goal, PoseGoal):
-            goals, message, pair, status = ik_goals(
-                robot,
-                goal,
-                q0,
-                group,
-                checker,
-                rng,
-                max_solutions=self.ik_solutions,
-                min_distance=self.ik_min_distance,
-                time_limit=max(0.3 * budget, MIN_BUDGET),
-            )
-            if not goals:
-                return SolverResult(False, None, q0[None, :], message, pair, 0.0, status=status)
-        else:
-            assert isinstance(goal, JointGoal)
-            goals = [goal_q(robot, goal, q0, group)]
+        goals = goal_vectors(
+            robot,
+            goal,
+            q0,
+            group,
+            checker,
+            rng,
+            max_solutions=self.ik_solutions,
+            min_distance=self.ik_min_distance,
+            time_limit=max(0.3 * budget, MIN_BUDGET),
+        )
+        if isinstance(goals, SolverResult):
+            return goals
         problem = PlanningProblem(
             checker,
             q0,
