@@ -110,6 +110,8 @@ def _exercise(robot) -> None:
     q1 = np.clip(q1, lo, hi)
     checker.check_motion(q0, q1)
     checker.check_motion(q0, q1, continuous=True)
+    # (the compiled segments: the first segment is checked alone, the others in one call)
+    checker.check_path(np.stack([q0, q0, q1]))
     if tool is not None:
         ik = solve_ik(
             robot,

@@ -215,6 +215,7 @@ class CollisionChecker:
         # the kernels' arrays, by the short names the calls below use
         self._F, self._I = world.filter_floats, world.filter_ints
         self._GF, self._GI = world.exact_floats, world.exact_ints
+        self._path_counts = np.zeros(2, dtype=np.int64)  # (motions, states) of check_path
         self._p_kind = world.pair_kind
         self._motion_scratch: _MotionScratch | None = None
         #: Whether the last motion the fast path called free was proven free continuously, at
@@ -662,8 +663,20 @@ class CollisionChecker:
         if len(path) == 1:
             ok = self.is_valid(path[0], limits=False)
             return MotionCheck(ok, 1.0 if ok else 0.0, 1, reason="" if ok else "in collision")
+        if not math.isfinite(resolution) or resolution <= 0:
+            raise InputError(
+                f"motion resolution must be a positive length in metres, got {resolution!r}"
+            )
         checked = 0
-        for k in range(len(path) - 1):
+        k = 0
+        last = len(path) - 1
+        while k < last:
+            if k > 0 and self.use_filter:
+                # the free segments in one compiled call; the first that is not (a collision,
+                # or a state the spheres leave to coal) is checked below as before
+                k, checked = self._free_segments(path, k, resolution, checked)
+                if k >= last:
+                    break
             result = self.check_motion(
                 path[k], path[k + 1], resolution=resolution, check_start=k == 0, limits=False
             )
@@ -671,13 +684,36 @@ class CollisionChecker:
             if not result:
                 return MotionCheck(
                     False,
-                    k / (len(path) - 1),
+                    k / last,
                     checked,
                     result.pair,
                     result.q_invalid,
                     f"segment {k}: {result.reason}",
                 )
+            k += 1
         return MotionCheck(True, 1.0, checked)
+
+    def _free_segments(
+        self, path: np.ndarray, k0: int, resolution: float, checked: int
+    ) -> tuple[int, int]:
+        """Check segments ``k0, k0 + 1, ...`` of ``path`` (validated, within the limits) in
+        the compiled kernel (:func:`~tamp.core.collision.kernels.path_segments`), with the
+        checker's continuity: returns the first segment that is not proven free there (``M -
+        1`` when all are) and ``checked`` plus the states the free ones took."""
+        path = np.ascontiguousarray(path, dtype=float)
+        if not path.flags.writeable:
+            path = path.copy()  # (one compiled signature: read-only arrays get their own)
+        counts = self._path_counts
+        counts[:] = 0
+        margin = self.motion_margin(self.continuous)
+        world = self.world
+        k, _code, _t = kernels.path_segments(
+            path, k0, world.levers, world.extent_limits, float(resolution), self.continuous,
+            self._F, self._I, self._GF, self._GI, margin, counts,
+        )  # fmt: skip
+        self.stats.motion_checks += int(counts[0])
+        self.stats.state_checks += int(counts[1])
+        return int(k), checked + int(counts[1])
 
 
 def _collision_reason(pair: tuple[str, str] | None) -> str:

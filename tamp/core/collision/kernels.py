@@ -1232,6 +1232,87 @@ def motion_compiled(
     return code, t, steps
 
 
+@nb.njit(**_NO_REFCOUNT)
+def _segment_motion(
+    q0, q1, levers, resolution, continuous, model, exact, use_exact, padding, found, queue,
+    ivals, ctrl, tcur, undecided, out, rates, work, clock,
+):  # fmt: skip
+    """One segment of :func:`path_segments`: what :func:`motion_begin` and
+    :func:`check_motion_ca` do for the motion ``q0 -> q1`` (unordered, the start assumed free),
+    on an unpacked model and scratch held across segments. Returns ``(code, t, steps)`` as
+    :func:`motion_begin` does (MOTION_NEED_EXACT when ``use_exact`` is False and the spheres
+    cannot decide a state)."""
+    top = motion_rates(
+        q0, q1, levers, model, rates, work.T, work.axes, work.contrib, work.body, work.mark
+    )  # fmt: skip
+    steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
+    if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
+        return MOTION_SCRATCH_SHORT, -1.0, steps
+    cache_ok = work.cache_ok
+    for p in range(cache_ok.shape[0]):  # the pair cache holds for one motion only
+        cache_ok[p] = False
+    motion_start(steps, False, found, queue, ctrl, tcur, continuous)
+    code, t = _check_motion_core(
+        q0, q1, rates, levers, steps, model, exact, use_exact, padding, found, queue, ivals,
+        ctrl, tcur, undecided, out, work, clock,
+    )  # fmt: skip
+    return code, t, steps
+
+
+@nb.njit(**_JIT)
+def path_segments(P, k0, levers, extents, resolution, continuous, F, I, GF, GI, padding, counts):
+    """Check the segments of the piecewise-linear path ``P`` (M, nq) from segment ``k0`` on,
+    each one as :meth:`CollisionChecker.check_motion` checks a motion (unordered, its start
+    taken as free: the start of the path is the caller's to check), in one compiled call: the
+    checker's :meth:`~tamp.core.collision.CollisionChecker.check_path` called the motion check
+    once per segment from Python, and a timed path's fine samples are hundreds of segments.
+
+    Returns ``(k, code, t)``: the first segment ``k >= k0`` whose check did not end
+    MOTION_FREE, with its code (MOTION_COLLIDING or MOTION_UNDECIDABLE at fraction ``t``;
+    MOTION_NEED_EXACT when the exact shapes do not cover every pair and the spheres left a
+    state undecided; MOTION_BEYOND_LEVERS when a joint is beyond ``extents``; MOTION_BAD_INPUT
+    for a non-finite value or resolution), so that the caller checks that segment its own way
+    and goes on from ``k + 1``; or ``(M - 1, MOTION_FREE, -1)`` when every segment is free.
+    ``counts`` (2,) int64: ``[motions, states]`` checked in the segments found free are added
+    to (the caller counts the segment it checks itself)."""
+    M, nq = P.shape
+    if not resolution > 0.0 or not math.isfinite(resolution):
+        return k0, MOTION_BAD_INPUT, -1.0
+    model = unpack_model(F, I)
+    exact = unpack_exact(GF, GI)
+    use_exact = GF[0] > 0.0
+    work = make_scratch(model)
+    clock = np.zeros(1, dtype=np.int64)
+    size = 256
+    found, queue, ivals, ctrl, tcur, undecided, out, rates = motion_work(
+        model, size, 4 * size + 4096
+    )
+    for k in range(k0, M - 1):
+        q0 = P[k]
+        q1 = P[k + 1]
+        for j in range(nq):
+            if not (math.isfinite(q0[j]) and math.isfinite(q1[j])):
+                return k, MOTION_BAD_INPUT, -1.0
+            if abs(q0[j]) > extents[j] or abs(q1[j]) > extents[j]:
+                return k, MOTION_BEYOND_LEVERS, -1.0
+        while True:
+            code, t, steps = _segment_motion(
+                q0, q1, levers, resolution, continuous, model, exact, use_exact, padding, found,
+                queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
+            )  # fmt: skip
+            if code != MOTION_SCRATCH_SHORT:
+                break
+            size = max(2 * size, steps + 1)
+            found = np.empty(size, dtype=np.bool_)
+            queue = np.empty((2 * size + 2, 2), dtype=np.int64)
+            ivals = np.empty((4 * size + 4096, 2))
+        if code != MOTION_FREE:
+            return k, code, t
+        counts[0] += 1
+        counts[1] += ctrl[CTRL_CHECKED]
+    return M - 1, MOTION_FREE, -1.0
+
+
 # --------------------------------------------------------------------------- exact geometry
 
 _EXACT_INT_FIELDS = (

@@ -376,3 +376,44 @@ def test_body_speed_bounds_hold_along_motions(panda: RobotModel, clutter: Scene)
                 checked += 1
                 tighter += bounds[b, 0] < travel[against_world][0]
     assert tighter > checked / 2
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_a_path_check_agrees_with_checking_its_segments_one_by_one(
+    builtin_robot: RobotModel, clutter: Scene, continuous: bool
+) -> None:
+    """check_path checks the segments after the first in one compiled call: on random
+    piecewise-linear paths of many short segments in clutter (a timed path's fine samples),
+    some free and some colliding, its verdict, the segment it names and the state it gives are
+    those of checking every segment with check_motion; and a path of segments all checked
+    free passes the dense exact check. For every built-in robot."""
+    robot = builtin_robot
+    checker = CollisionChecker(robot, clutter, continuous=continuous)
+    rng = np.random.default_rng(11)
+    verdicts = {True: 0, False: 0}
+    while min(verdicts.values()) < 6 or sum(verdicts.values()) < 24:
+        q0 = robot.sample_q(rng)
+        if not checker.is_valid_exact(q0):
+            continue
+        q1 = robot.apply_mimic(
+            np.clip(q0 + rng.normal(0.0, 0.5, robot.nq), robot.lower, robot.upper)
+        )
+        bend = rng.normal(0.0, 0.05, (40, robot.nq)) * np.sin(np.linspace(0, np.pi, 40))[:, None]
+        path = np.linspace(q0, q1, 40) + bend
+        path = np.array([robot.apply_mimic(np.clip(q, robot.lower, robot.upper)) for q in path])
+        result = checker.check_path(path)
+        expected = None
+        for k in range(len(path) - 1):
+            one = checker.check_motion(path[k], path[k + 1], check_start=k == 0, limits=False)
+            if not one:
+                expected = (k, one)
+                break
+        assert bool(result) == (expected is None)
+        verdicts[bool(result)] += 1
+        if expected is None:
+            assert all(_dense_free(checker, path[k], path[k + 1]) for k in range(len(path) - 1))
+        else:
+            k, one = expected
+            assert result.reason.startswith(f"segment {k}: ")
+            assert result.last_valid == pytest.approx(k / (len(path) - 1))
+            np.testing.assert_allclose(result.q_invalid, one.q_invalid)
