@@ -10,15 +10,17 @@ With ``Task.plan(workers=1)`` (the default) a job runs at once, in the planning 
 pool, nothing else changes. With ``workers=N > 1`` a :class:`StageJobs` runs them in a
 :class:`~stages.worker_pool.WorkerPool` of N processes. The scheduler itself does not change:
 it still takes one compute call after the other in MTC's order, and each stage still commits
-its solutions in that order. What changes is that the jobs the scheduler will most likely ask
-for next are already computing: whenever a worker is idle, :class:`StageJobs` looks at the
-work waiting in the stages that plan motions (a connector's pending pairs, best first; a
-propagator's enabled states, best first), rank by rank across the stages in tree order (the
-order a serial pass over the tree takes them), finds out which job each would run (a *peek*:
-the stage's compute code runs up to its solver call, which hands back the job instead of
-running it; a compute that would send something before that is stopped before it changes
-anything), and gives the first new one to the idle worker. When the scheduler reaches a job,
-its result is taken from there (waiting for it if it still runs), or the job is submitted then.
+its solutions in that order. What changes is that the jobs the scheduler will most likely
+ask for next are already computing: whenever a worker is idle, :class:`StageJobs` looks at
+the work waiting in the stages that plan motions (a connector's pending pairs, best first; a
+propagator's enabled states, best first; the queue of a stage that keeps one, through its
+``waiting_inputs(n)`` and ``compute_waiting(item)``: ComputeIK's targets), rank by rank
+across the stages in tree order (the order a serial pass over the tree takes them), finds
+out which job each would run (a *peek*: the stage's compute code runs up to its solver call,
+which hands back the job instead of running it; a compute that would send something before
+that is stopped before it changes anything), and gives the first new one to the idle worker.
+When the scheduler reaches a job, its result is taken from there (waiting for it if it still
+runs), or the job is submitted then.
 
 Because a job is pure and the commit order is the serial one, the same seed gives the same
 solutions for any N: the costs and trajectories are identical. (Time limits are the exception,
@@ -271,6 +273,9 @@ class StageJobs:
 
     @staticmethod
     def _failed(job: MotionJob, why: str) -> Any:
+        failure = getattr(job.solver, "failure", None)
+        if failure is not None:  # a solver whose results are not motions says how it fails
+            return failure(f"worker error: {why}")
         from stages.solvers import SolverResult
         from tamp.motion.status import MotionStatus
 
@@ -323,17 +328,20 @@ class StageJobs:
             if free <= 0:
                 return
 
-    def _candidates(self) -> Iterator[tuple[Any, Any, Any, bool]]:
+    def _candidates(self) -> Iterator[tuple[Any, Any, Any, bool | None]]:
         lists = [items for stage in self.stages if (items := self._inputs_of(stage))]
         for rank in range(self.lookahead):
             for items in lists:
                 if rank < len(items):
                     yield items[rank]
 
-    def _inputs_of(self, stage: Any) -> list[tuple[Any, Any, Any, bool]]:
+    def _inputs_of(self, stage: Any) -> list[tuple[Any, Any, Any, bool | None]]:
         if stage._budget is not None and stage.compute_time >= stage._budget:
             return []
         n = self.lookahead
+        waiting = getattr(stage, "waiting_inputs", None)
+        if waiting is not None:  # a stage with a queue of its own (ComputeIK's child solutions)
+            return [(stage, item, None, None) for item in waiting(n)]
         pending = getattr(stage, "pending", None)
         if pending is not None:  # a connector: its pairs, best first, both states enabled
             out = []
@@ -352,9 +360,10 @@ class StageJobs:
                 out.append((stage, s, None, forward))
         return out
 
-    def _peek(self, stage: Any, a: Any, b: Any, forward: bool) -> _Captured | None:
-        """The job ``stage`` would run for input ``a`` (and ``b``, a connector's end), found by
-        running its compute code up to its solver call; None when it would run none."""
+    def _peek(self, stage: Any, a: Any, b: Any, forward: bool | None) -> _Captured | None:
+        """The job ``stage`` would run for input ``a`` (and ``b``, a connector's end; with
+        ``forward`` None, ``a`` is an item of the stage's own queue), found by running its
+        compute code up to its solver call; None when it would run none."""
         k = (stage, a, b, forward)
         if k in self._peeked:
             return self._peeked[k]
@@ -369,14 +378,17 @@ class StageJobs:
         stage._task = _PeekTask(task)
         self.peeking = True
         try:
-            if props:
-                PropertyMap.init_from_interface(props, a.properties)
-            if b is not None:
-                stage.compute(a, b)
-            elif forward:
-                stage.compute_forward(a)
+            if forward is None:  # (the stage reads its queued item's properties itself)
+                stage.compute_waiting(a)
             else:
-                stage.compute_backward(a)
+                if props:
+                    PropertyMap.init_from_interface(props, a.properties)
+                if b is not None:
+                    stage.compute(a, b)
+                elif forward:
+                    stage.compute_forward(a)
+                else:
+                    stage.compute_backward(a)
         except _Captured as captured:
             cap = captured
         except _NotAJob:

@@ -263,7 +263,7 @@ class Task(SerialContainer):
         stages that plan motions loaded there; None when no stage plans motions."""
         from stages.worker_pool import worker_pool
 
-        stages = [s for s in self.walk() if s._leaf and getattr(s, "plans_motion", False)]
+        stages = [s for s in self.walk() if getattr(s, "plans_motion", False)]
         if not stages:
             return None
         robots: dict[str, None] = {}

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import deque
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -33,6 +35,64 @@ from tamp.errors import InputError
 __all__ = ["ComputeIK"]
 
 
+@dataclass(frozen=True)
+class IKOutcome:
+    """What an IK job gives back: the solutions (full joint vectors, best first), and when
+    there is none, why (``reason``) and, when every solution found collided, those solutions
+    found again without the collision check (``collided``, to name the pairs)."""
+
+    solutions: tuple[np.ndarray, ...]
+    reason: str = ""
+    collided: tuple[np.ndarray, ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.solutions)
+
+
+@dataclass(frozen=True)
+class IKSolve:
+    """:func:`~tamp.core.kinematics.solve_ik` for a :class:`~stages.solvers.PoseGoal` as a
+    stage job (:meth:`stages.stage.Stage.plan_motion`, the solver interface): a value, so that
+    a worker process can run it, and its random draws come from the job's generator, seeded
+    from the stage's inputs, so the same target gives the same solutions wherever it runs.
+    ``check`` turns the collision check of the solutions on; ``time_cap`` (s) bounds the call
+    below its budget (at least 0.05 s of it)."""
+
+    max_solutions: int
+    min_distance: float
+    time_cap: float
+    check: bool = True
+
+    def plan(
+        self, state: RobotState, goal: Any, *, group: str, checker: Any, budget: float, rng: Any
+    ) -> IKOutcome:
+        robot = checker.robot
+        time_limit = self.time_cap if math.isinf(budget) else max(0.05, min(self.time_cap, budget))
+        options = {
+            "group": group,
+            "q_seed": np.asarray(state.q, dtype=float),
+            "rng": rng,
+            "max_solutions": self.max_solutions,
+            "min_distance": self.min_distance,
+            "time_limit": time_limit,
+        }
+        ik = solve_ik(
+            robot, goal.frame, goal.X_WF, checker=checker if self.check else None, **options
+        )
+        if ik:
+            return IKOutcome(tuple(s.q for s in ik.solutions))
+        collided: tuple[np.ndarray, ...] = ()
+        if self.check and "collision" in ik.reason:
+            # every solution found collided: find them again unchecked to name the pairs
+            free = solve_ik(robot, goal.frame, goal.X_WF, **options)
+            collided = tuple(s.q for s in free.solutions)
+        return IKOutcome((), ik.reason, collided)
+
+    def failure(self, why: str) -> IKOutcome:
+        """The outcome of a job that could not run (it raised in a worker, or the worker died)."""
+        return IKOutcome((), why)
+
+
 class ComputeIK(Wrapper):
     """Wraps a generator whose states carry a target pose; spawns collision-free IK solutions
     for it (MTC's ComputeIK). To the stages around it, it is a generator.
@@ -57,9 +117,16 @@ class ComputeIK(Wrapper):
     ``no IK solution: ... out of reach`` or ``eef in collision: panda_leftfinger - table (all 4
     IK solutions)`` when every solution collides at the end effector (or the held object), or
     ``all 4 IK solutions in collision: panda_link5 - wall`` otherwise.
+
+    Each target's IK is a stage job (:class:`IKSolve` through :meth:`plan_motion`): its random
+    draws are seeded from the task's seed, this stage and the target with its start state,
+    not from the order of the calls, and with ``Task.plan(workers=N)`` the targets waiting in
+    this stage's queue (a grasp generator spawns several at once) are solved ahead in the
+    worker processes.
     """
 
     kind = "compute_ik"
+    plans_motion = True  # its IK goes through plan_motion (workers run it)
 
     def __init__(
         self,
@@ -134,6 +201,18 @@ class ComputeIK(Wrapper):
             self._robot.named_pose(p["default_pose"])
         resolve_group(self, self._robot)
 
+    def motion_robot(self) -> RobotModel | None:
+        return getattr(self, "_robot", None)
+
+    def waiting_inputs(self, n: int) -> list[Solution]:
+        """The first ``n`` child solutions waiting for their IK, in the order :meth:`compute`
+        takes them (the jobs the task's workers may start ahead; see stages.stage_jobs)."""
+        return list(itertools.islice(self._queue, n))
+
+    def compute_waiting(self, child_solution: Solution) -> None:
+        """What :meth:`compute` does for the waiting ``child_solution`` (a look ahead)."""
+        self._solve(child_solution)
+
     # ------------------------------------------------------------------ wrapper hooks
     def on_child_solution(self, solution: Solution) -> None:
         self._queue.append(solution)
@@ -171,34 +250,24 @@ class ComputeIK(Wrapper):
             self._fail(base, source, str(error), [])
             return
         markers = [frame_marker(f"{self.name} target", np.asarray(target, dtype=float))]
-        ignore = p["ignore_collisions"]
-        check = checker_for(robot, base.scene)
-        wanted = int(p["max_ik_solutions"])
-        options = {
-            "group": group,
-            "q_seed": base.q,
-            "rng": self.rng,
-            "max_solutions": wanted,
-            "min_distance": float(p["min_solution_distance"]),
-            "time_limit": self._ik_time(),
-        }
-        checked = None if ignore else check
-        ik = solve_ik(robot, goal.frame, goal.X_WF, checker=checked, **options)
-        if not ik and checked is not None and "collision" in ik.reason:
-            # every solution found collided: find them again unchecked to name the pairs
-            free = solve_ik(robot, goal.frame, goal.X_WF, **options)
-            collided = [s.q for s in free.solutions]
-            comment = (
-                self._collision_comment(check, collided)
-                if collided
-                else f"no collision-free IK solution: {ik.reason}"
-            )
+        solver = IKSolve(
+            int(p["max_ik_solutions"]),
+            float(p["min_solution_distance"]),
+            float(p["ik_timeout"]),
+            not p["ignore_collisions"],
+        )
+        ik = self.plan_motion(solver, base, goal, group=group, robot=robot)
+        if not ik and ik.collided:
+            comment = self._collision_comment(checker_for(robot, base.scene), list(ik.collided))
             self._fail(base, source, comment, markers)
+            return
+        if not ik and solver.check and "collision" in ik.reason:
+            self._fail(base, source, f"no collision-free IK solution: {ik.reason}", markers)
             return
         if not ik:
             self._fail(base, source, f"no IK solution: {ik.reason}", markers)
             return
-        valid = [s.q for s in ik.solutions]
+        valid = list(ik.solutions)
         reference = self._reference(base, group)
         idx = robot.group_indices(group)
         weight = float(p["joint_distance_cost"])
@@ -209,11 +278,6 @@ class ComputeIK(Wrapper):
             self.spawn(
                 new, SubTrajectory(cost=cost, comment=child_solution.comment, markers=markers)
             )
-
-    def _ik_time(self) -> float:
-        cap = float(self.properties["ik_timeout"])
-        left = self.time_left()
-        return cap if math.isinf(left) else max(0.05, min(cap, left))
 
     def _reference(self, base: RobotState, group: str) -> np.ndarray:
         name = self.properties.get("default_pose")

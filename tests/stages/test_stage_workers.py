@@ -6,6 +6,7 @@ The determinism across N on a real task is tested in tests/tasks/test_plan_worke
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 import pytest
@@ -212,3 +213,43 @@ def test_a_look_ahead_leaves_a_stages_random_stream_where_it_was(panda):
     assert len(comments) == 3 and all(" draw " in c for c in comments)
     assert result.jobs is not None and result.jobs.submitted > 0
     assert [s.comment for s in two.find_child("move").solutions] == comments
+
+
+def _ik_task(panda: RobotModel) -> tuple[Task, Any, Any]:
+    """A fixed state, then two alternative IK stages: one for a reachable pose (two solutions)
+    and one for a pose out of reach."""
+    from stages import Alternatives
+    from stages.builtin import ComputeIK, GeneratePose
+    from tamp.core.transforms import make_pose, rotation_about
+
+    scene = _scene()
+    fixed = FixedState("s", RobotState(scene, panda.named_pose("ready"), panda.joint_names))
+    X = make_pose((0.45, 0.1, 0.45), R=rotation_about((1, 0, 0), np.pi))
+    near = ComputeIK(
+        "near", GeneratePose("p", fixed, pose=X), max_ik_solutions=2, min_solution_distance=0.5
+    )
+    far = ComputeIK("far", GeneratePose("q", fixed, pose=translation((1.5, 0.0, 0.4))))
+    both = Alternatives("both")
+    both.add(near, far)
+    task = Task("ik", fixed, Connect("link", JointInterpolationPlanner()), both)
+    set_robot(task, panda)
+    return task, near, far
+
+
+def test_ik_runs_as_a_job_with_the_same_solutions_and_failures(panda):
+    """ComputeIK's IK goes through plan_motion: with two workers the IK calls are jobs (run in
+    a worker or here), the solutions are the same joint vectors as with one, and a pose out of
+    reach fails with the same reason."""
+    one, near1, far1 = _ik_task(panda)
+    r1 = one.plan(2, timeout=BUDGET_S)
+    two, near2, far2 = _ik_task(panda)
+    r2 = two.plan(2, timeout=BUDGET_S, workers=2)
+
+    assert r1 and r2 and r2.costs == r1.costs
+    q1 = [s.end.state.q for s in near1.solutions]
+    q2 = [s.end.state.q for s in near2.solutions]
+    assert 2 == len(q1) and _same(q1, q2)
+    assert [f.comment for f in far2.failures] == [f.comment for f in far1.failures]
+    assert far1.failures[0].comment.startswith("no IK solution: ")
+    # the two IK calls and the link's motions: all of them jobs
+    assert r2.jobs is not None and r2.jobs.submitted + r2.jobs.local >= 2 + len(r2.solutions)
