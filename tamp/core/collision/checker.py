@@ -209,9 +209,7 @@ class CollisionChecker:
         self._data = robot.model.createData()
         self._pair_names = list(world.pair_names)
         self.geometry_model = world.geometry_model
-        self.geometry_data, self._broadphase = _coal_scratch(
-            robot.model, world.geometry_model, self.padding
-        )
+        self._coal: tuple[Any, Any] | None = None  # (made at the first exact check)
         # the kernels' arrays, by the short names the calls below use
         self._F, self._I = world.filter_floats, world.filter_ints
         self._GF, self._GI = world.exact_floats, world.exact_ints
@@ -231,6 +229,21 @@ class CollisionChecker:
         self._upper_ok = robot.upper + LIMIT_TOLERANCE
         self._lower_list = self._lower_ok.tolist()
         self._upper_list = self._upper_ok.tolist()
+
+    @property
+    def geometry_data(self) -> Any:
+        """Pinocchio's ``GeometryData`` for the exact (coal) checks, made at the first use: a
+        checker whose states the spheres decide never needs it (a task that changes its scene
+        at every step builds a checker per scene)."""
+        if self._coal is None:
+            self._coal = _coal_scratch(self._model, self.geometry_model, self.padding)
+        return self._coal[0]
+
+    @property
+    def _broadphase(self) -> Any:
+        if self._coal is None:
+            self._coal = _coal_scratch(self._model, self.geometry_model, self.padding)
+        return self._coal[1]
 
     # ------------------------------------------------------------------ bookkeeping
 

@@ -27,6 +27,7 @@ Frames and units: sphere rows are (x, y, z, r) in each body's joint frame, obsta
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -242,21 +243,42 @@ class _Bodies:
     attached_links: dict[str, str]
 
 
+#: the robot's own bodies (names, joints, sphere models, exact shapes), the same in every scene:
+#: made once per robot model (a task that changes its scene at every step compiles a world per
+#: scene; the robot's sphere rows had been most of that)
+_ROBOT_BODIES: weakref.WeakKeyDictionary[Any, tuple] = weakref.WeakKeyDictionary()
+
+
+def _robot_bodies(robot: RobotModel) -> tuple:
+    """``(names, joints, spheres, exact)`` of the robot's collision geometries (cached)."""
+    cached = _ROBOT_BODIES.get(robot)
+    if cached is None:
+        names, joints, body_rows, exact = [], [], [], []
+        spheres = robot_spheres(robot)
+        for k, g in enumerate(robot.collision_model.geometryObjects):
+            X_JG = g.placement.homogeneous
+            tree, inner = spheres[k]
+            names.append(robot.geometry_links[k])
+            joints.append(int(g.parentJoint))
+            body_rows.append(body_spheres(tree, inner, X_JG))
+            exact.append(exact_of_geometry(g, X_JG))
+        cached = _ROBOT_BODIES[robot] = (
+            tuple(names),
+            tuple(joints),
+            tuple(body_rows),
+            tuple(exact),
+        )
+    return cached
+
+
 def _collect_bodies(robot: RobotModel, scene: Scene) -> _Bodies:
     """The robot's collision geometries, then the scene's attached objects."""
     import pinocchio as pin
 
-    bodies = _Bodies([], [], [], [], [], 0, {})
-    spheres = robot_spheres(robot)
-    for k, g in enumerate(robot.collision_model.geometryObjects):
-        X_JG = g.placement.homogeneous
-        tree, inner = spheres[k]
+    names, joints, spheres, exact = _robot_bodies(robot)
+    bodies = _Bodies(list(names), list(joints), list(spheres), list(exact), [], len(names), {})
+    for g in robot.collision_model.geometryObjects:
         bodies.objects.append(g.copy() if hasattr(g, "copy") else g)
-        bodies.names.append(robot.geometry_links[k])
-        bodies.joints.append(int(g.parentJoint))
-        bodies.spheres.append(body_spheres(tree, inner, X_JG))
-        bodies.exact.append(exact_of_geometry(g, X_JG))
-    bodies.n_robot = len(bodies.names)
     for a in scene.attached.values():
         frame_id = robot.frame_id(a.link)
         frame = robot.model.frames[frame_id]
