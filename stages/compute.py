@@ -42,6 +42,9 @@ from tamp.errors import InputError
 __all__ = ["Generator", "MonitoringGenerator", "Propagator"]
 
 _isfinite = math.isfinite
+_new = object.__new__
+#: the priority of a new InterfaceState (see InterfaceState.__init__)
+_NEW_KEY = (0, 0, 0.0, 0)
 
 
 class Generator(Stage):
@@ -187,8 +190,22 @@ class Propagator(Stage):
         state ``end`` (an InterfaceState or a bare robot state)."""
         # (_as_state and _as_solution, inlined for the common case: a new InterfaceState or a
         # bare robot state, and a SubTrajectory not sent before)
-        if type(end) is not InterfaceState or end.owner is not None or end.incoming or end.outgoing:
+        if type(end) is InterfaceState:
+            if end.owner is not None or end.incoming or end.outgoing:
+                end = _as_state(end, self, "end")  # (raises)
+        elif isinstance(end, InterfaceState):
             end = _as_state(end, self, "end")
+        else:  # a bare robot state: InterfaceState(end), inlined
+            state = _new(InterfaceState)
+            state.state = end
+            state.properties = {}
+            state.incoming = []
+            state.outgoing = []
+            state._key = _NEW_KEY
+            state.owner = None
+            state._in_tail = False
+            state._back = None
+            end = state
         if not isinstance(solution, Solution) or solution.creator is not None:
             solution = _as_solution(solution, self)
         self._send_forward(start, end, solution)

@@ -248,10 +248,11 @@ class ContainerBase(Stage):
         task = self._task
         if task is None:
             raise InternalError(f"stage {self.path!r} computes outside a task")
-        if task.run.preempt_requested:
+        run = task._run  # (the run context's fields, not its properties: every step is here)
+        if run._preempt:
             raise _StopPlanning(TaskStatus.PREEMPTED)
         t0 = perf_counter()
-        if t0 >= task.run.deadline:
+        if t0 >= run.deadline:
             raise _StopPlanning(TaskStatus.TIMEOUT)
         self._call_start = t0
         self._call_deadline = INF if self._timeout is None else t0 + self._timeout
@@ -571,33 +572,75 @@ class SerialContainer(ContainerBase):
         """Find every chain through ``current``: lift the complete ones, and raise the
         priorities of the states along each partial chain."""
         start, end = current.start, current.end
-        assert start is not None and end is not None
         # The walk back from ``start`` is the same for every solution that starts there (a
         # propagator's alternatives, the children of a parallel container) until a solution
         # attaches to a state of this level that existed before: cache it on the state.
         epoch = self._chain_epoch
-        cached = start._back
+        cached = start._back  # type: ignore[union-attr]
         if cached is not None and cached[0] == epoch:
             back = cached[1]
         else:
-            back = _chain(start, False)
-            start._back = (epoch, back)
+            back = _chain(start, False)  # type: ignore[arg-type]
+            start._back = (epoch, back)  # type: ignore[union-attr]
         if back is False:
             return  # only failures lead here
+        if back is None or end.outgoing:  # type: ignore[union-attr]
+            self._on_child_solution_chained(current, back)
+            return
+        # One chain back, nothing after the new solution yet (the common case: the new
+        # solution's end is a new state): lift it if it is complete, and give the chain's
+        # states and the end the chain's priority (_apply_prio, inlined: this walk is the
+        # largest part of the framework's own work per solution)
+        b_states, b_sols, b_depth, b_cost = back
+        depth = b_depth + 1
+        cost = b_cost + current.cost
+        if depth == len(self._children):
+            chain = [*reversed(b_sols), current]
+            self._lift(SolutionSequence(chain, cost), chain[0].start, end)  # type: ignore[arg-type]
+        if depth <= 1:
+            return
+        nd = -depth
+        seq = next(_seq)
+        enabled_key = (0, nd, cost, seq)
+        for s in b_states:
+            k = s._key
+            if k[2] == cost and k[1] == nd:
+                break
+            owner = s.owner
+            if owner is None or (type(owner) is Interface and owner._quiet):
+                # nobody to tell (an unowned state's arrival number orders nothing: an
+                # interface gives a state a new one when it takes it)
+                s._key = enabled_key if k[0] == 0 else (k[0], nd, cost, seq)
+            else:
+                owner._reposition(s, enabled_key if k[0] == 0 else (k[0], nd, cost, seq), False)
+        k = end._key  # type: ignore[union-attr]
+        if k[2] == cost and k[1] == nd:
+            return
+        owner = end.owner  # type: ignore[union-attr]
+        if owner is None:
+            end._key = (k[0], nd, cost, 0)  # type: ignore[union-attr]
+        elif (end._in_tail and owner.status_only) or (  # type: ignore[union-attr]
+            type(owner) is Interface and owner._quiet  # (type first: keeps it monomorphic)
+        ):  # new in a shared queue, or nobody to tell: just re-key
+            end._key = (k[0], nd, cost, next(_seq))  # type: ignore[union-attr]
+        else:
+            owner._reposition(end, (k[0], nd, cost, next(_seq)), False)
+
+    def _on_child_solution_chained(self, current: Solution, back: _Chain | None) -> None:
+        """_on_child_solution when there is no single chain back (``back`` is None) or the
+        new solution's end already leads on."""
+        end = current.end
+        assert end is not None
         if back is None:
             self._on_child_solution_general(current)
             return
-        # no branching on either side (the common case): one chain, one update walk
-        if end.outgoing:
-            fwd = _chain(end, True)
-            if fwd is False:
-                return
-            if fwd is None:
-                self._on_child_solution_general(current)
-                return
-            f_states, f_sols, f_depth, f_cost = fwd
-        else:  # nothing after the new solution yet (the common case): the walk is the end
-            f_states, f_sols, f_depth, f_cost = None, (), 0, 0.0
+        fwd = _chain(end, True)
+        if fwd is False:
+            return
+        if fwd is None:
+            self._on_child_solution_general(current)
+            return
+        f_states, f_sols, f_depth, f_cost = fwd
         b_states, b_sols, b_depth, b_cost = back
         depth = b_depth + 1 + f_depth
         cost = b_cost + current.cost + f_cost
@@ -606,22 +649,7 @@ class SerialContainer(ContainerBase):
             self._lift(SolutionSequence(chain, cost), chain[0].start, chain[-1].end)  # type: ignore[arg-type]
         if depth > 1:
             _apply_prio(b_states, depth, cost)
-            if f_states is not None:
-                _apply_prio(f_states, depth, cost)
-                return
-            k = end._key  # (_apply_prio of [end], inlined)
-            nd = -depth
-            if k[2] == cost and k[1] == nd:
-                return
-            owner = end.owner
-            if owner is None:
-                end._key = (k[0], nd, cost, 0)
-            elif (end._in_tail and owner.status_only) or (
-                type(owner) is Interface and owner._quiet  # (type first: keeps it monomorphic)
-            ):  # new in a shared queue, or nobody to tell: just re-key
-                end._key = (k[0], nd, cost, next(_seq))
-            else:
-                owner._reposition(end, (k[0], nd, cost, next(_seq)), False)
+            _apply_prio(f_states, depth, cost)
 
     def _on_child_solution_general(self, current: Solution) -> None:
         n = len(self._children)
@@ -692,10 +720,9 @@ def _apply_prio(states: list[InterfaceState[Any]], depth: int, cost: float) -> N
         if k[2] == cost and k[1] == nd:
             return
         owner = s.owner
-        if owner is None:
-            s._key = (k[0], nd, cost, 0)
-        elif type(owner) is Interface and owner._quiet:  # (type first: keeps it monomorphic)
-            # (Interface._reposition, with nobody to tell)
+        if owner is None or (type(owner) is Interface and owner._quiet):  # (type first: keeps
+            # it monomorphic) (Interface._reposition, with nobody to tell; an unowned state's
+            # arrival number orders nothing: an interface gives it a new one when it takes it)
             s._key = enabled_key if k[0] == 0 else (k[0], nd, cost, seq)
         else:
             owner._reposition(s, enabled_key if k[0] == 0 else (k[0], nd, cost, seq), False)

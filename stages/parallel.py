@@ -38,6 +38,7 @@ from tamp.errors import InternalError
 __all__ = ["Alternatives", "FeedView", "ParallelContainer"]
 
 _isfinite = math.isfinite
+_new = object.__new__
 
 
 class FeedView(Interface):
@@ -215,7 +216,15 @@ class ParallelContainer(ContainerBase):
 
     def _take(self, external: InterfaceState[Any], view: FeedView) -> InterfaceState[Any]:
         """A child takes ``external`` from the shared queue: make its copy now."""
-        internal = external.copy()
+        internal = _new(InterfaceState)  # (external.copy(), inlined)
+        internal.state = external.state
+        internal.properties = external.properties
+        internal.incoming = []
+        internal.outgoing = []
+        internal._key = external._key
+        internal.owner = None
+        internal._in_tail = False
+        internal._back = None
         self._int2ext[internal] = external  # (_link, inlined)
         lst = self._ext2int.get(external)
         if lst is None:
@@ -329,39 +338,57 @@ class ParallelContainer(ContainerBase):
         self, solution: Solution, cost: float | None = None, comment: str | None = None
     ) -> None:
         """Lift a child's solution as a WrappedSolution (optionally re-costed)."""
-        wrapped = WrappedSolution(solution, cost, comment)
         start, end = solution.start, solution.end
         int2ext = self._int2ext
         ext_from = int2ext.get(start)  # type: ignore[arg-type]
         next_starts = self.next_starts
+        c = solution.cost if cost is None else cost
         if (
             ext_from is None
             or next_starts is None
             or self._cost_term is not None
             or end in int2ext
-            or not _isfinite(wrapped.cost)
+            or not _isfinite(c)
         ):
-            self._lift(wrapped, start, end)  # type: ignore[arg-type]
+            self._lift(WrappedSolution(solution, cost, comment), start, end)  # type: ignore[arg-type]
             return
         # The common case, a propagator child's solution from a state this container passed
-        # on to a new state: ContainerBase._lift and _store, inlined (a parallel container
-        # lifts every solution of its children; this path is about a tenth of the stage
-        # benchmark's time, and a separate copy keeps the attribute lookups monomorphic).
-        ext_to = end.copy()  # type: ignore[union-attr]
-        int2ext[end] = ext_to  # type: ignore[index]
-        self._ext2int[ext_to] = [end]  # type: ignore[list-item]
+        # on to a new state: WrappedSolution(), InterfaceState.copy, ContainerBase._lift,
+        # _store and _new_solution, inlined (a parallel container lifts every solution of its
+        # children; this path is about a tenth of the stage benchmark's time, and a separate
+        # copy keeps the attribute lookups monomorphic).
+        wrapped = _new(WrappedSolution)
+        wrapped.cost = c if type(c) is float else float(c)
+        wrapped.comment = solution.comment if comment is None else comment
+        wrapped.markers = ()
+        wrapped.wrapped = solution
         wrapped.creator = self
         registry = self._task._all  # type: ignore[union-attr]
         registry.append(wrapped)
         wrapped.id = len(registry)
         self._solutions.append(wrapped)
         self._sorted_solutions = None
+        ext_to = _new(InterfaceState)
+        ext_to.state = end.state  # type: ignore[union-attr]
+        ext_to.properties = end.properties  # type: ignore[union-attr]
+        ext_to.incoming = [wrapped]
+        ext_to.outgoing = []
+        ext_to._key = end._key  # type: ignore[union-attr]
+        ext_to.owner = None
+        ext_to._in_tail = False
+        ext_to._back = None
+        int2ext[end] = ext_to  # type: ignore[index]
+        self._ext2int[ext_to] = [end]  # type: ignore[list-item]
         wrapped.start = ext_from
         ext_from.outgoing.append(wrapped)
         wrapped.end = ext_to
-        ext_to.incoming.append(wrapped)
         next_starts.add(ext_to)
-        self._new_solution(wrapped)
+        if self._solution_callbacks:
+            for cb in self._solution_callbacks:
+                cb(wrapped)
+        parent = self.parent
+        if parent is not None:
+            parent._on_child_solution(wrapped)
 
 
 class Alternatives(ParallelContainer):
@@ -380,5 +407,5 @@ class Alternatives(ParallelContainer):
             if child._can_compute():
                 child._run_compute()
 
-    def _on_child_solution(self, solution: Solution) -> None:
-        self._lift_child(solution)
+    # (no wrapper around _lift_child: one call less per solution)
+    _on_child_solution = ParallelContainer._lift_child

@@ -136,7 +136,14 @@ class SubTrajectory(Solution):
             if trajectory is None:
                 raise InputError("a controller drives a trajectory; this SubTrajectory has none")
             controller.check_joints(len(trajectory.joint_names), "SubTrajectory.controller")
-        super().__init__(cost, comment, markers)
+        # (Solution.__init__, inlined: every compute call makes one)
+        self.cost = float(cost)
+        self.comment = comment
+        self.markers = markers if type(markers) is tuple else tuple(markers)
+        self.creator = None
+        self.start = None
+        self.end = None
+        self.id = 0
         self.trajectory = trajectory
         self.scene_change = scene_change
         self.controller = controller
@@ -184,10 +191,16 @@ class WrappedSolution(Solution):
     kind = "wrapped"
 
     def __init__(self, wrapped: Solution, cost: float | None = None, comment: str | None = None):
-        super().__init__(
-            wrapped.cost if cost is None else cost,
-            wrapped.comment if comment is None else comment,
-        )
+        # (Solution.__init__, inlined: a parallel container wraps every solution of its
+        # children)
+        c = wrapped.cost if cost is None else cost
+        self.cost = c if type(c) is float else float(c)
+        self.comment = wrapped.comment if comment is None else comment
+        self.markers = ()
+        self.creator = None
+        self.start = None
+        self.end = None
+        self.id = 0
         self.wrapped = wrapped
 
     def sub_trajectories(self) -> Iterator[SubTrajectory]:

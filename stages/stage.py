@@ -42,6 +42,7 @@ from stages.flags import (
 from stages.interface import (
     Interface,
     InterfaceState,
+    _seq,
 )
 from stages.properties import PropertyMap
 from stages.run_context import RunContext
@@ -144,6 +145,8 @@ class _TaskLike(Protocol):
 
     #: the run's seed, deadline and preemption (stages.run_context.RunContext)
     run: RunContext
+    #: the same object (the framework's hot paths read it without the property call)
+    _run: RunContext
     #: the run's worker pool side (stages.stage_jobs.StageJobs), None without workers
     _jobs: Any
     #: every solution and failure of the run, in order of creation (``id`` = position + 1)
@@ -558,21 +561,22 @@ class Stage:
         task = self._task
         if task is None:
             raise InternalError(f"stage {self.path!r} computes outside a task")
-        run = task.run
-        if run.preempt_requested:
+        run = task._run  # (the run context's fields, not its properties: every step is here)
+        if run._preempt:
             raise _StopPlanning(TaskStatus.PREEMPTED)
         t0 = perf_counter()
         deadline = run.deadline
         if deadline != INF and (t0 >= deadline or t0 + typical_step_cost(self) > deadline):
             raise _StopPlanning(TaskStatus.TIMEOUT)
         self._call_start = t0
-        self._call_deadline = INF if self._timeout is None else t0 + self._timeout
+        timeout = self._timeout
+        self._call_deadline = INF if timeout is None else t0 + timeout
         try:
             self._compute()
         finally:
             dt = perf_counter() - t0
             # a call a limit may have cut short does not count for the typical cost
-            timeout, budget = self._timeout, self._budget
+            budget = self._budget
             if timeout is None and budget is None:
                 natural = dt < _NATURAL * (deadline - t0)
             else:
@@ -584,7 +588,7 @@ class Stage:
                 natural = dt < _NATURAL * limit
             self.compute_time += dt
             self.runs += 1
-            if natural and not run.preempt_requested:
+            if natural and not run._preempt:
                 self._durations.append(dt)
 
     # ------------------------------------------------------------------ framework: solutions
@@ -688,7 +692,16 @@ class Stage:
         sol.end = end
         end.incoming.append(sol)  # a new end: no chain back changes
         if ok:
-            next_starts.add(end)
+            if type(next_starts) is Interface and next_starts.notify is None:
+                # (Interface.add, inlined: a container's pending interface, where every
+                # solution of a child inside a parallel container ends)
+                if end.owner is not None:
+                    raise InternalError("an interface state can be added to only one interface")
+                end._key = (0, -1, sol.cost, next(_seq))
+                next_starts._states.append(end)
+                end.owner = next_starts
+            else:
+                next_starts.add(end)
         else:
             end._key = _PRUNED_KEY
         if self._solution_callbacks:  # (_new_solution, inlined: compute stages only)
