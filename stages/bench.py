@@ -16,13 +16,15 @@ Two shapes of "10 alternatives each" are measured:
 The headline ``overhead_us_per_solution`` is the wall-clock time of the ``alternatives`` shape
 (the one that uses containers, as real task trees do); ``overhead_cpu_us_per_solution`` is the
 same in CPU time of this process, which a busy shared machine disturbs less. Each figure is the
-best of ``--repeat`` runs (the best run is the least disturbed one).
+best of ``--repeat`` runs (the best run is the least disturbed one); ``load_1min`` is the
+machine's load average when the runs started.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -99,6 +101,9 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     if args.solutions < 1 or args.repeat < 1:
         parser.error("--solutions and --repeat must be >= 1")
+    # the machine's load when the runs started (a figure taken on a busy shared machine is
+    # slower than the framework is: see docs/stages.md)
+    load = round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
     alt = measure(build_alternatives_chain, args.solutions, args.repeat)
     flat = measure(build_solutions_chain, args.solutions, args.repeat)
     figures = {
@@ -110,11 +115,12 @@ def main(argv: list[str]) -> int:
         "solutions": args.solutions,
         "repeat": args.repeat,
         "target_us_per_solution": 200,
+        "load_1min": load,
         "python": platform.python_version(),
     }
     print(
         f"stage framework overhead per complete solution (chain of 10 stages x 10 alternatives, "
-        f"{args.solutions} solutions, best of {args.repeat}; wall / cpu):"
+        f"{args.solutions} solutions, best of {args.repeat}; wall / cpu; load {load}):"
     )
     print(
         f"  Alternatives containers:  {alt['wall_us']:.1f} / {alt['cpu_us']:.1f} us "

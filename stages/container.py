@@ -621,8 +621,10 @@ class SerialContainer(ContainerBase):
             end._key = (k[0], nd, cost, 0)  # type: ignore[union-attr]
         elif (end._in_tail and owner.status_only) or (  # type: ignore[union-attr]
             type(owner) is Interface and owner._quiet  # (type first: keeps it monomorphic)
-        ):  # new in a shared queue, or nobody to tell: just re-key
-            end._key = (k[0], nd, cost, next(_seq))  # type: ignore[union-attr]
+        ):  # new in a shared queue, or nobody to tell: just re-key, with the walk's arrival
+            # number (no state of the walk is in the end's interface: the order is the same
+            # as with a number of its own, and the enabled key is shared)
+            end._key = enabled_key if k[0] == 0 else (k[0], nd, cost, seq)  # type: ignore[union-attr]
         else:
             owner._reposition(end, (k[0], nd, cost, next(_seq)), False)
 
