@@ -140,7 +140,6 @@ class ParallelContainer(ContainerBase):
         self._feed: SortedInterface | None = None
         self._taken_all: Interface | None = None
         self._views: list[FeedView] = []
-        self._taken: dict[InterfaceState[Any], int] = {}
 
     def _resolve_interface(self, expected: int, problems: list[InitProblem]) -> None:
         if not self._children:
@@ -211,7 +210,6 @@ class ParallelContainer(ContainerBase):
                 child.ends = view
         self._feed = feed
         self._views = views
-        self._taken = {}
         return feed
 
     def _take(self, external: InterfaceState[Any], view: FeedView) -> InterfaceState[Any]:
@@ -228,19 +226,16 @@ class ParallelContainer(ContainerBase):
         self._int2ext[internal] = external  # (_link, inlined)
         lst = self._ext2int.get(external)
         if lst is None:
-            self._ext2int[external] = [internal]
+            lst = self._ext2int[external] = [internal]
         else:
             lst.append(internal)
-        n = self._taken.get(external, 0) + 1
-        if n >= len(self._views):  # every child has it: out of the queue
-            self._taken.pop(external, None)
+        # (a state of the shared queue gets its copies here only: one per child that took it)
+        if len(lst) >= len(self._views):  # every child has it: out of the queue
             assert self._feed is not None and self._taken_all is not None
             self._feed.remove(external)
             self._taken_all._adopt(external)
             for v in self._views:
                 v._consumed.discard(external)
-        else:
-            self._taken[external] = n
         return internal
 
     def _feed_status_start(self, state: InterfaceState[Any], updated: int) -> None:
