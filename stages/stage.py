@@ -570,22 +570,31 @@ class Stage:
             raise _StopPlanning(TaskStatus.TIMEOUT)
         self._call_start = t0
         timeout = self._timeout
+        budget = self._budget
+        if timeout is None and budget is None:  # (the common case: only the task's deadline)
+            self._call_deadline = INF
+            try:
+                self._compute()
+            finally:
+                dt = perf_counter() - t0
+                self.compute_time += dt
+                self.runs += 1
+                # a call the deadline may have cut short does not count for the typical cost
+                if dt < _NATURAL * (deadline - t0) and not run._preempt:
+                    self._durations.append(dt)
+            return
         self._call_deadline = INF if timeout is None else t0 + timeout
         try:
             self._compute()
         finally:
             dt = perf_counter() - t0
             # a call a limit may have cut short does not count for the typical cost
-            budget = self._budget
-            if timeout is None and budget is None:
-                natural = dt < _NATURAL * (deadline - t0)
-            else:
-                limit = deadline - t0
-                if timeout is not None and timeout < limit:
-                    limit = timeout
-                if budget is not None and budget - self.compute_time < limit:
-                    limit = budget - self.compute_time
-                natural = dt < _NATURAL * limit
+            limit = deadline - t0
+            if timeout is not None and timeout < limit:
+                limit = timeout
+            if budget is not None and budget - self.compute_time < limit:
+                limit = budget - self.compute_time
+            natural = dt < _NATURAL * limit
             self.compute_time += dt
             self.runs += 1
             if natural and not run._preempt:
