@@ -377,7 +377,15 @@ class ParallelContainer(ContainerBase):
         wrapped.start = ext_from
         ext_from.outgoing.append(wrapped)
         wrapped.end = ext_to
-        next_starts.add(ext_to)
+        if type(next_starts) is SortedInterface and (
+            next_starts.notify is None or next_starts.status_only
+        ):  # (SortedInterface.add, inlined: the next stage's shared queue, most often)
+            ext_to._key = (0, -1, wrapped.cost, next(_seq))
+            ext_to._in_tail = True
+            next_starts._tail.append(ext_to)
+            ext_to.owner = next_starts
+        else:
+            next_starts.add(ext_to)
         if self._solution_callbacks:
             for cb in self._solution_callbacks:
                 cb(wrapped)
