@@ -38,6 +38,7 @@ from tamp.errors import InternalError
 __all__ = ["Alternatives", "FeedView", "ParallelContainer"]
 
 _isfinite = math.isfinite
+_new = object.__new__
 
 
 class FeedView(Interface):
@@ -139,7 +140,6 @@ class ParallelContainer(ContainerBase):
         self._feed: SortedInterface | None = None
         self._taken_all: Interface | None = None
         self._views: list[FeedView] = []
-        self._taken: dict[InterfaceState[Any], int] = {}
 
     def _resolve_interface(self, expected: int, problems: list[InitProblem]) -> None:
         if not self._children:
@@ -210,28 +210,32 @@ class ParallelContainer(ContainerBase):
                 child.ends = view
         self._feed = feed
         self._views = views
-        self._taken = {}
         return feed
 
     def _take(self, external: InterfaceState[Any], view: FeedView) -> InterfaceState[Any]:
         """A child takes ``external`` from the shared queue: make its copy now."""
-        internal = external.copy()
+        internal = _new(InterfaceState)  # (external.copy(), inlined)
+        internal.state = external.state
+        internal.properties = external.properties
+        internal.incoming = []
+        internal.outgoing = []
+        internal._key = external._key
+        internal.owner = None
+        internal._in_tail = False
+        internal._back = None
         self._int2ext[internal] = external  # (_link, inlined)
         lst = self._ext2int.get(external)
         if lst is None:
-            self._ext2int[external] = [internal]
+            lst = self._ext2int[external] = [internal]
         else:
             lst.append(internal)
-        n = self._taken.get(external, 0) + 1
-        if n >= len(self._views):  # every child has it: out of the queue
-            self._taken.pop(external, None)
+        # (a state of the shared queue gets its copies here only: one per child that took it)
+        if len(lst) >= len(self._views):  # every child has it: out of the queue
             assert self._feed is not None and self._taken_all is not None
             self._feed.remove(external)
             self._taken_all._adopt(external)
             for v in self._views:
                 v._consumed.discard(external)
-        else:
-            self._taken[external] = n
         return internal
 
     def _feed_status_start(self, state: InterfaceState[Any], updated: int) -> None:
@@ -329,39 +333,65 @@ class ParallelContainer(ContainerBase):
         self, solution: Solution, cost: float | None = None, comment: str | None = None
     ) -> None:
         """Lift a child's solution as a WrappedSolution (optionally re-costed)."""
-        wrapped = WrappedSolution(solution, cost, comment)
         start, end = solution.start, solution.end
         int2ext = self._int2ext
         ext_from = int2ext.get(start)  # type: ignore[arg-type]
         next_starts = self.next_starts
+        c = solution.cost if cost is None else cost
         if (
             ext_from is None
             or next_starts is None
             or self._cost_term is not None
             or end in int2ext
-            or not _isfinite(wrapped.cost)
+            or not _isfinite(c)
         ):
-            self._lift(wrapped, start, end)  # type: ignore[arg-type]
+            self._lift(WrappedSolution(solution, cost, comment), start, end)  # type: ignore[arg-type]
             return
         # The common case, a propagator child's solution from a state this container passed
-        # on to a new state: ContainerBase._lift and _store, inlined (a parallel container
-        # lifts every solution of its children; this path is about a tenth of the stage
-        # benchmark's time, and a separate copy keeps the attribute lookups monomorphic).
-        ext_to = end.copy()  # type: ignore[union-attr]
-        int2ext[end] = ext_to  # type: ignore[index]
-        self._ext2int[ext_to] = [end]  # type: ignore[list-item]
+        # on to a new state: WrappedSolution(), InterfaceState.copy, ContainerBase._lift,
+        # _store and _new_solution, inlined (a parallel container lifts every solution of its
+        # children; this path is about a tenth of the stage benchmark's time, and a separate
+        # copy keeps the attribute lookups monomorphic).
+        wrapped = _new(WrappedSolution)
+        wrapped.cost = c if type(c) is float else float(c)
+        wrapped.comment = solution.comment if comment is None else comment
+        wrapped.markers = ()
+        wrapped.wrapped = solution
         wrapped.creator = self
         registry = self._task._all  # type: ignore[union-attr]
         registry.append(wrapped)
         wrapped.id = len(registry)
         self._solutions.append(wrapped)
         self._sorted_solutions = None
+        ext_to = _new(InterfaceState)
+        ext_to.state = end.state  # type: ignore[union-attr]
+        ext_to.properties = end.properties  # type: ignore[union-attr]
+        ext_to.incoming = [wrapped]
+        ext_to.outgoing = []
+        ext_to._key = end._key  # type: ignore[union-attr]
+        ext_to.owner = None
+        ext_to._in_tail = False
+        ext_to._back = None
+        int2ext[end] = ext_to  # type: ignore[index]
+        self._ext2int[ext_to] = [end]  # type: ignore[list-item]
         wrapped.start = ext_from
         ext_from.outgoing.append(wrapped)
         wrapped.end = ext_to
-        ext_to.incoming.append(wrapped)
-        next_starts.add(ext_to)
-        self._new_solution(wrapped)
+        if type(next_starts) is SortedInterface and (
+            next_starts.notify is None or next_starts.status_only
+        ):  # (SortedInterface.add, inlined: the next stage's shared queue, most often)
+            ext_to._key = (0, -1, wrapped.cost, next(_seq))
+            ext_to._in_tail = True
+            next_starts._tail.append(ext_to)
+            ext_to.owner = next_starts
+        else:
+            next_starts.add(ext_to)
+        if self._solution_callbacks:
+            for cb in self._solution_callbacks:
+                cb(wrapped)
+        parent = self.parent
+        if parent is not None:
+            parent._on_child_solution(wrapped)
 
 
 class Alternatives(ParallelContainer):
@@ -380,5 +410,5 @@ class Alternatives(ParallelContainer):
             if child._can_compute():
                 child._run_compute()
 
-    def _on_child_solution(self, solution: Solution) -> None:
-        self._lift_child(solution)
+    # (no wrapper around _lift_child: one call less per solution)
+    _on_child_solution = ParallelContainer._lift_child
