@@ -23,6 +23,24 @@ motion checks and the states they checked: the median plan checked 136 states (b
 386 and 108 with OMPL's order; the bookshelf mean fell from 2358 states to 305, the 95th
 percentile of its time model (5 us a motion, 2.5 us a state) from 42 ms to 6 ms.
 
+Why MotionBenchMaker's cage takes four to five times as long as the other six sets (the goal
+reaches through a window between two bars into a walled box): the number of checks, not their
+cost. In CPU time (100 problems, medians) cage plans in 6.4-6.6 ms and 9.3 ms with its
+shortening, the others in 1.2-1.8 and 2.5-4.0; a median cage plan draws 3306 samples (2643
+outside the domains, passed over), checks 487 motions and 1421 states, box 238, 56 and 262,
+at a similar cost per state (108 pairs on cage, 97 on box, 152 on table_pick). The goal tree,
+trapped in the box, makes 603 of the 642 extensions (means: 370 fail at the new end, 211 in
+the motion, 22 pass) and checks 1513 of the 1940 states. Measured against that and rejected
+(states per plan with its shortening on cage, median, 2081 as it is): a faster domain rate
+(0.05: 2526 states but 140 ms, spent on samples passed over as the domains shrink), the goal
+tree's extensions at half or 1.5 times the range (2738, 2126), samples around its nodes
+(normal, 0.3 or 0.6 rad) for half or 80 % of its extensions (4186, 3280, 4946), the smaller
+tree by nodes plus a weight on its failed extensions (2193-2392), VAMP's range and radius (2
+and 4 rad: 2971), a range of 0.8 rad (2160 states, 5.8 against 6.6 ms, but longer
+shortened paths on bookshelf_thin and table_pick), and a state check that tries the pair
+that proved the last colliding state first (the same states, no CPU time gained in three
+alternations).
+
 Why it is written here and not taken from OMPL (whose ``RRTConnect`` stays available as
 ``ompl_rrt_connect``): through the Python bindings every edge OMPL checks is a callback from
 C++ into Python and back into the compiled kernel. On the MotionBenchMaker problems that glue
