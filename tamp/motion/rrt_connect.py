@@ -23,22 +23,24 @@ motion checks and the states they checked: the median plan checked 136 states (b
 386 and 108 with OMPL's order; the bookshelf mean fell from 2358 states to 305, the 95th
 percentile of its time model (5 us a motion, 2.5 us a state) from 42 ms to 6 ms.
 
-Why MotionBenchMaker's cage takes four to five times as long as the other six sets (the goal
-reaches through a window between two bars into a walled box): the number of checks, not their
-cost. In CPU time (100 problems, medians) cage plans in 6.4-6.6 ms and 9.3 ms with its
-shortening, the others in 1.2-1.8 and 2.5-4.0; a median cage plan draws 3306 samples (2643
-outside the domains, passed over), checks 487 motions and 1421 states, box 238, 56 and 262,
-at a similar cost per state (108 pairs on cage, 97 on box, 152 on table_pick). The goal tree,
-trapped in the box, makes 603 of the 642 extensions (means: 370 fail at the new end, 211 in
-the motion, 22 pass) and checks 1513 of the 1940 states. Measured against that and rejected
-(states per plan with its shortening on cage, median, 2081 as it is): a faster domain rate
-(0.05: 2526 states but 140 ms, spent on samples passed over as the domains shrink), the goal
-tree's extensions at half or 1.5 times the range (2738, 2126), samples around its nodes
-(normal, 0.3 or 0.6 rad) for half or 80 % of its extensions (4186, 3280, 4946), the smaller
-tree by nodes plus a weight on its failed extensions (2193-2392), VAMP's range and radius (2
-and 4 rad: 2971), a range of 0.8 rad (2160 states, 5.8 against 6.6 ms, but longer
-shortened paths on bookshelf_thin and table_pick), and a state check that tries the pair
-that proved the last colliding state first (the same states, no CPU time gained in three
+A share of the samples (:data:`LINE_SHARE`) is drawn around the straight lines from the start
+to the goals. On MotionBenchMaker's cage (the goal reaches through a window between two bars
+into a walled box) uniform samples left the goal tree trapped: in CPU time (100 problems,
+medians) cage planned in 6.3-6.8 ms and 9.1-9.8 ms with its shortening, the other six sets in
+1.1-1.8 and 2.3-4.1, and it was the number of checks, not their cost (108 pairs on cage, 97 on
+box, 152 on table_pick): a median cage plan drew 3306 samples (2643 outside the domains, passed
+over), checked 487 motions and 1421 states, box 238, 56 and 262, and the goal tree made 603 of
+the 642 extensions (means: 370 failed at the new end, 211 in the motion, 22 passed), 1513 of
+the 1940 states. With the line's samples cage plans in 3.4-4.4 ms (6.6-8.4 with its
+shortening; 1310 states with the shortening against 2081). Measured on cage and rejected
+before them (states per plan with its shortening, median, 2081 uniformly): a faster domain
+rate (0.05: 2526 states but 140 ms, spent on samples passed over as the domains shrink), the
+goal tree's extensions at half or 1.5 times the range (2738, 2126), samples around the goal
+tree's nodes (normal, 0.3 or 0.6 rad) for half or 80 % of its extensions (4186, 3280, 4946),
+the smaller tree by nodes plus a weight on its failed extensions (2193-2392), VAMP's range and
+radius (2 and 4 rad: 2971), a range of 0.8 rad (2160 states, 5.8 against 6.6 ms, but longer
+shortened paths on bookshelf_thin and table_pick), and a state check that tries the pair that
+proved the last colliding state first (the same states, no CPU time gained in three
 alternations).
 
 Why it is written here and not taken from OMPL (whose ``RRTConnect`` stays available as
@@ -82,7 +84,7 @@ __all__ = ["OPTIONS", "solve"]
 log = logging.getLogger(__name__)
 
 #: the options the planner takes
-OPTIONS = frozenset({"range", "dynamic_domain"})
+OPTIONS = frozenset({"range", "dynamic_domain", "line_share"})
 
 #: default range as a fraction of the space's extent (the largest distance in it). Measured on
 #: the three MotionBenchMaker sets (100 problems each, planning time without simplification),
@@ -103,6 +105,26 @@ DOMAIN_FRACTION = 0.22
 #: passes), and the least it shrinks to, as a fraction of the initial radius (Yershova et al.)
 _DOMAIN_RATE = 1e-4
 _DOMAIN_MIN = 1.0 / 3.0
+
+#: default share of the samples drawn around the straight line from the start to a goal (the
+#: rest uniformly in the bounds): a point of the segment, uniform along it, plus normal noise of
+#: :data:`LINE_SIGMA_FRACTION` of the space's extent per coordinate (divided by the metric's
+#: weight), clipped to the bounds. It draws the trees towards each other where the line is
+#: blocked only in part: on MotionBenchMaker's cage (the goal through a window between two
+#: bars, where the goal tree is trapped) most of the checks were the goal tree's failed
+#: extensions towards uniform samples. Measured on the seven sets (100 problems each, states
+#: checked per plan with its shortening, median; base: uniform samples), shares of 0.2, 0.3 and
+#: 0.4: cage 1412, 1362 and 1310 states against 2081 (mean 1840, 1650, 1768 against 2583; CPU
+#: planning time median 6.6 to 3.4-4.2 ms), box 666, 668, 632 against 720, the bookshelves
+#: 460-564 against 508-565, table_pick 412, 412, 418 against 400, table_under_pick 594, 648,
+#: 642 against 552; at 0.4 every set's median shortened path is shorter (cage 6.908 to 5.160
+#: rad, box 4.426 to 3.995, bookshelf_thin 4.471 to 4.420), at 0.3 bookshelf_thin's was
+#: longer (4.480).
+LINE_SHARE = 0.4
+#: the noise around the line, as a fraction of the space's extent (0.5 rad for the Panda);
+#: at a share of 0.3 (measured with the line's samples drawn through a wrapped generator), 0.3
+#: and 1.0 rad checked 1348 and 1494 states on cage against 1378 at 0.5 rad
+LINE_SIGMA_FRACTION = 0.0373
 
 _TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
 _NEED_SAMPLES, _SOLVED, _FULL, _DIRECT = 0, 1, 2, 3
@@ -319,11 +341,12 @@ def solve(
     extension, in the space's metric; default 8 % of the space's extent) and
     ``dynamic_domain`` (the radius, in the space's metric, of the domain a node gets when an
     extension from it fails; default 22 % of the space's extent; 0 turns the domains off, so
-    every sample is taken). ``mode`` does not
-    matter (RRT-Connect stops at its first path). ``direct=True`` first tries the straight
-    lines to the goals, nearest first, checked continuously (a line that passes is the path,
-    certified). The result's ``proven`` flags say which edges a check proved free
-    continuously."""
+    every sample is taken) and ``line_share`` (the share of the samples drawn around the
+    straight lines from the start to the goals, default :data:`LINE_SHARE`; 0 draws them all
+    uniformly). ``mode`` does not matter (RRT-Connect stops at its first path).
+    ``direct=True`` first tries the straight lines to the goals, nearest first, checked
+    continuously (a line that passes is the path, certified). The result's ``proven`` flags
+    say which edges a check proved free continuously."""
     if not available(space):
         from tamp.motion import ompl_adapter
 
@@ -332,15 +355,23 @@ def solve(
             if line is not None:
                 return line
         log.debug("no compiled exact geometry for every pair: OMPL's RRT-Connect plans instead")
+        # (the domains and the line's samples are this planner's own: OMPL's has neither)
+        theirs = {k: v for k, v in options.items() if k not in ("dynamic_domain", "line_share")}
         return ompl_adapter.solve(
             space, x_start, x_goals, name="ompl_rrt_connect", time_limit=time_limit, seed=seed,
-            rng=rng, options=options, mode=mode,
+            rng=rng, options=theirs, mode=mode,
         )  # fmt: skip
     metric = space.metric
     extent = space.extent
     step = options.get("range", RANGE_FRACTION * extent)
     if not positive_number(step):
         raise InputError(f"planner {name!r} option range must be a finite number > 0, got {step!r}")
+    share = options.get("line_share", LINE_SHARE)
+    if not (isinstance(share, int | float) and not isinstance(share, bool) and 0 <= share <= 1):
+        raise InputError(
+            f"planner {name!r} option line_share must be a number in [0, 1], got {share!r}"
+        )
+    share = float(share)
     step = float(step)
     domain = options.get("dynamic_domain", DOMAIN_FRACTION * extent)
     if domain != 0 and not positive_number(domain):
@@ -373,7 +404,11 @@ def solve(
     weights = np.ascontiguousarray(metric.weights, dtype=float)
     l1 = _METRIC_KIND[metric.kind] == 1
     lower = np.asarray(space.lower, dtype=float)
-    span = np.asarray(space.upper, dtype=float) - lower
+    upper = np.asarray(space.upper, dtype=float)
+    span = upper - lower
+    ends = np.stack(x_goals)
+    # (a coordinate the metric does not weigh takes noise across its whole span)
+    sigma = np.where(weights > 0, LINE_SIGMA_FRACTION * extent / np.maximum(weights, 1e-12), span)
 
     goal_order = nearest_first(metric, x_start, x_goals)
     line_margin = checker.motion_margin(True)
@@ -400,6 +435,15 @@ def solve(
     solved = False
     while not solved:
         samples = lower + span * rng.random((batch, dim))  # (rng.uniform: 8x slower here)
+        if share > 0.0:
+            near_line = rng.random(batch) < share
+            m = int(np.count_nonzero(near_line))
+            if m:
+                goal = ends[rng.integers(len(ends), size=m)]
+                along = rng.random((m, 1))
+                noise = sigma * rng.standard_normal((m, dim))
+                points = x_start + along * (goal - x_start) + noise
+                samples[near_line] = np.clip(points, lower, upper)
         k = 0
         while k < batch:
             code, k = run(samples, k)

@@ -190,3 +190,41 @@ def test_with_or_without_dynamic_domains_the_paths_are_free(
     assert MotionStatus.SUCCESS == result.status, result.message
     assert len(result.path) > 2
     assert helpers.dense_exact_valid(checker, result.path)
+
+
+def test_bad_line_share_is_refused(blocked) -> None:
+    """A share of the line's samples that is not a number in [0, 1] is an input error naming
+    the option."""
+    checker, start, goal = blocked
+    for bad in (-0.1, 1.5, float("nan"), "half", True):
+        with pytest.raises(InputError, match="line_share"):
+            plan(
+                PlanningProblem(
+                    checker, start, [goal], options={"line_share": bad}, direct_connection=False
+                )
+            )
+
+
+def test_the_line_share_changes_the_samples_and_the_paths_stay_free(helpers, blocked) -> None:
+    """With no samples around the straight line (share 0) and with the default share, the
+    planner plans around the block and its raw edges pass coal every 5 mm; the share is used
+    (the same seed gives another raw path), and the same seed and share give the same path."""
+    checker, start, goal = blocked
+
+    def raw(options: dict) -> np.ndarray:
+        result = plan(
+            PlanningProblem(
+                checker, start, [goal], seed=3, time_limit=20.0, simplify=False, certify=False,
+                options=options, direct_connection=False,
+            )
+        )  # fmt: skip
+        assert MotionStatus.SUCCESS == result.status, result.message
+        assert helpers.dense_exact_valid(checker, result.path)
+        return result.path
+
+    uniform = raw({"line_share": 0.0})
+    default = raw({})
+
+    assert not (uniform.shape == default.shape and np.allclose(uniform, default))
+    assert np.array_equal(default, raw({}))
+    assert np.array_equal(default, raw({"line_share": rrt_connect.LINE_SHARE}))
