@@ -23,25 +23,25 @@ motion checks and the states they checked: the median plan checked 136 states (b
 386 and 108 with OMPL's order; the bookshelf mean fell from 2358 states to 305, the 95th
 percentile of its time model (5 us a motion, 2.5 us a state) from 42 ms to 6 ms.
 
-A share of the samples (:data:`LINE_SHARE`) is drawn around the straight lines from the start
-to the goals. On MotionBenchMaker's cage (the goal reaches through a window between two bars
-into a walled box) uniform samples left the goal tree trapped: in CPU time (100 problems,
-medians) cage planned in 6.3-6.8 ms and 9.1-9.8 ms with its shortening, the other six sets in
-1.1-1.8 and 2.3-4.1, and it was the number of checks, not their cost (108 pairs on cage, 97 on
-box, 152 on table_pick): a median cage plan drew 3306 samples (2643 outside the domains, passed
-over), checked 487 motions and 1421 states, box 238, 56 and 262, and the goal tree made 603 of
-the 642 extensions (means: 370 failed at the new end, 211 in the motion, 22 passed), 1513 of
-the 1940 states. With the line's samples cage plans in 3.4-4.4 ms (6.6-8.4 with its
-shortening; 1310 states with the shortening against 2081). Measured on cage and rejected
-before them (states per plan with its shortening, median, 2081 uniformly): a faster domain
-rate (0.05: 2526 states but 140 ms, spent on samples passed over as the domains shrink), the
-goal tree's extensions at half or 1.5 times the range (2738, 2126), samples around the goal
-tree's nodes (normal, 0.3 or 0.6 rad) for half or 80 % of its extensions (4186, 3280, 4946),
-the smaller tree by nodes plus a weight on its failed extensions (2193-2392), VAMP's range and
-radius (2 and 4 rad: 2971), a range of 0.8 rad (2160 states, 5.8 against 6.6 ms, but longer
-shortened paths on bookshelf_thin and table_pick), and a state check that tries the pair that
-proved the last colliding state first (the same states, no CPU time gained in three
-alternations).
+The option ``line_share`` draws a share of the samples around the straight lines from the start
+to the goals (off by default, :data:`LINE_SHARE`). On MotionBenchMaker's cage (the goal reaches
+through a window between two bars into a walled box) uniform samples left the goal tree
+trapped: in CPU time (100 problems, medians) cage planned in 6.3-6.8 ms and 9.1-9.8 ms with its
+shortening, the other six sets in 1.1-1.8 and 2.3-4.1, and it was the number of checks, not
+their cost (108 pairs on cage, 97 on box, 152 on table_pick): a median cage plan drew 3306
+samples (2643 outside the domains, passed over), checked 487 motions and 1421 states, box 238,
+56 and 262, and the goal tree made 603 of the 642 extensions (means: 370 failed at the new end,
+211 in the motion, 22 passed), 1513 of the 1940 states. With 40 % of the samples on the line
+cage plans in 3.4-4.4 ms (6.6-8.4 with its shortening; 1310 states with the shortening against
+2081). Measured on cage and rejected before them (states per plan with its shortening, median,
+2081 uniformly): a faster domain rate (0.05: 2526 states but 140 ms, spent on samples passed
+over as the domains shrink), the goal tree's extensions at half or 1.5 times the range (2738,
+2126), samples around the goal tree's nodes (normal, 0.3 or 0.6 rad) for half or 80 % of its
+extensions (4186, 3280, 4946), the smaller tree by nodes plus a weight on its failed extensions
+(2193-2392), VAMP's range and radius (2 and 4 rad: 2971), a range of 0.8 rad (2160 states, 5.8
+against 6.6 ms, but longer shortened paths on bookshelf_thin and table_pick), and a state check
+that tries the pair that proved the last colliding state first (the same states, no CPU time
+gained in three alternations).
 
 Why it is written here and not taken from OMPL (whose ``RRTConnect`` stays available as
 ``ompl_rrt_connect``): through the Python bindings every edge OMPL checks is a callback from
@@ -119,8 +119,12 @@ _DOMAIN_MIN = 1.0 / 3.0
 #: 460-564 against 508-565, table_pick 412, 412, 418 against 400, table_under_pick 594, 648,
 #: 642 against 552; at 0.4 every set's median shortened path is shorter (cage 6.908 to 5.160
 #: rad, box 4.426 to 3.995, bookshelf_thin 4.471 to 4.420), at 0.3 bookshelf_thin's was
-#: longer (4.480).
-LINE_SHARE = 0.4
+#: longer (4.480). Not on by default: table_under_pick's line runs through the table, and at
+#: 0.4 its median planning time went from 1.41-1.55 to 1.86-2.09 ms (and the bookshelves' from
+#: 1.3 to 1.7-1.8 ms in the bench's wall clock), which takes the sets that plan in under 2 ms
+#: over it or to its edge while cage stays above it (3.9-4.2 ms): ``line_share=0.4`` is the
+#: option for problems whose goal sits in a trap.
+LINE_SHARE = 0.0
 #: the noise around the line, as a fraction of the space's extent (0.5 rad for the Panda);
 #: at a share of 0.3 (measured with the line's samples drawn through a wrapped generator), 0.3
 #: and 1.0 rad checked 1348 and 1494 states on cage against 1378 at 0.5 rad

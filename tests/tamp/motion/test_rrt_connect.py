@@ -206,9 +206,10 @@ def test_bad_line_share_is_refused(blocked) -> None:
 
 
 def test_the_line_share_changes_the_samples_and_the_paths_stay_free(helpers, blocked) -> None:
-    """With no samples around the straight line (share 0) and with the default share, the
-    planner plans around the block and its raw edges pass coal every 5 mm; the share is used
-    (the same seed gives another raw path), and the same seed and share give the same path."""
+    """With no samples around the straight line (share 0, the default) and with 40 % of them
+    there, the planner plans around the block and its raw edges pass coal every 5 mm; the
+    share is used (the same seed gives another raw path), and the same seed and share give the
+    same path."""
     checker, start, goal = blocked
 
     def raw(options: dict) -> np.ndarray:
@@ -223,8 +224,9 @@ def test_the_line_share_changes_the_samples_and_the_paths_stay_free(helpers, blo
         return result.path
 
     uniform = raw({"line_share": 0.0})
-    default = raw({})
+    line = raw({"line_share": 0.4})
 
-    assert not (uniform.shape == default.shape and np.allclose(uniform, default))
-    assert np.array_equal(default, raw({}))
-    assert np.array_equal(default, raw({"line_share": rrt_connect.LINE_SHARE}))
+    assert not (uniform.shape == line.shape and np.allclose(uniform, line))
+    assert np.array_equal(line, raw({"line_share": 0.4}))
+    assert np.array_equal(uniform, raw({}))  # (the default draws every sample uniformly)
+    assert rrt_connect.LINE_SHARE == 0.0
