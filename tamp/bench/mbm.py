@@ -5,7 +5,8 @@ Reads every problem file in ``--data`` (default ``../shared/benchmarks/mbm``; an
 fingers at the problem's values, uses MotionBenchMaker's joint limits, plans every problem with
 ``--planner`` (RRT-Connect by default) within ``--time-limit`` seconds, simplifies the path (with
 ``--simplifier``: ``auto``, the default, is the compiled shortcutter for RRT-Connect's paths and
-OMPL's PathSimplifier for the other planners'; ``shortcut`` or ``ompl`` chooses one), and
+OMPL's PathSimplifier for the other planners'; ``shortcut`` or ``ompl`` chooses one; planner
+options with ``--option KEY=VALUE``, e.g. ``--option line_share=0.4``), and
 checks every returned path densely with exact geometry: coal alone (no sphere filter), at states
 spaced so that no robot point moves more than 5 mm between them.
 
@@ -76,8 +77,10 @@ def run(
     seed: int = 0,
     progress: bool = False,
     simplifier: str = "auto",
+    planner_options: dict | None = None,
 ) -> dict:
     """Run the benchmark and return ``{"sets": {name: summary}, "all": summary, ...}``."""
+    extra = dict(planner_options or {})
     problem_sets = load_mbm_sets(data, sets)
     if not any(problem_sets.values()):
         raise InputError(
@@ -85,15 +88,19 @@ def run(
         )
     first = next(problems for problems in problem_sets.values() if problems)[0]
     # compile (or load) everything first, the planner too: a straight line would skip it
-    warm_up(first, planner=planner, time_limit=time_limit, seed=seed, simplifier=simplifier)
+    warm_up(
+        first, planner=planner, time_limit=time_limit, seed=seed, simplifier=simplifier,
+        planner_options=extra,
+    )  # fmt: skip
     per_set: dict[str, dict] = {}
     rows_all: list[dict] = []
     for name, problems in problem_sets.items():
         rows = []
         for k, problem in enumerate(problems[:limit] if limit else problems):
             row = run_problem(
-                problem, planner=planner, time_limit=time_limit, seed=seed, simplifier=simplifier
-            )
+                problem, planner=planner, time_limit=time_limit, seed=seed, simplifier=simplifier,
+                planner_options=extra,
+            )  # fmt: skip
             rows.append(row)
             if progress:
                 print(f"\r{name}: {k + 1}/{len(problems)}", end="", file=sys.stderr, flush=True)
@@ -103,6 +110,7 @@ def run(
         rows_all += rows
     return {
         "planner": planner,
+        "planner_options": extra,
         "simplifier": simplifier,
         "seed": seed,
         "time_limit_s": time_limit,
@@ -139,7 +147,23 @@ def main(argv: list[str]) -> int:
         "compare with one process (tamp.bench.mbm_ray)",
     )
     parser.add_argument("--workers", type=int, default=2, help="Ray workers (with --ray)")
+    parser.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a planner option (a number), e.g. line_share=0.4; repeat for more",
+    )
     args = parser.parse_args(argv)
+    planner_options = {}
+    for item in args.option:
+        key, sep, value = item.partition("=")
+        try:
+            if not (sep and key.strip()):
+                raise ValueError
+            planner_options[key.strip()] = float(value)
+        except ValueError:
+            parser.error(f"--option expects KEY=NUMBER, got {item!r}")
     options = {
         "data": args.data,
         "sets": args.sets.split(",") if args.sets else None,
@@ -148,6 +172,7 @@ def main(argv: list[str]) -> int:
         "limit": args.limit,
         "seed": args.seed,
         "simplifier": args.simplifier,
+        "planner_options": planner_options,
     }
     if args.ray is not None:
         if args.workers < 1:

@@ -67,6 +67,7 @@ def run_ray(
     simplifier: str = "auto",
     workers: int = 2,
     address: str | None = None,
+    planner_options: dict | None = None,
 ) -> dict[str, Any]:
     """The figures of the module docstring."""
     try:
@@ -83,6 +84,7 @@ def run_ray(
         "time_limit": time_limit,
         "seed": seed,
         "simplifier": simplifier,
+        "planner_options": dict(planner_options or {}),
     }
 
     # the baseline: one process, warmed up first

@@ -118,8 +118,10 @@ def run_problem(
     validate: bool = True,
     direct_connection: bool = True,
     simplifier: str = "auto",
+    planner_options: dict | None = None,
 ) -> dict:
-    """Plan one problem and check its path; returns a row of figures."""
+    """Plan one problem and check its path; returns a row of figures. ``planner_options``:
+    the planner's options (``PlanningProblem.options``), none by default."""
     robot = mbm_robot()
     checker = CollisionChecker(robot, problem.scene())
     start = problem.full_q(robot, problem.start)
@@ -134,6 +136,7 @@ def run_problem(
         seed=seed + problem.index,
         direct_connection=direct_connection,
         simplifier=simplifier,
+        options=dict(planner_options or {}),
     )
     t0 = time.perf_counter()
     result = plan(request)
