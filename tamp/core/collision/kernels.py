@@ -1210,6 +1210,23 @@ def motion_compiled(
     arrays out of the three tuples cost an atomic count per array, in and out, on every
     motion -- 11 % of the planner's checking time in a profile (perf) of MotionBenchMaker's
     motions."""
+    return _grid_motion(
+        q0, q1, levers, resolution, continuous, model, exact, True, padding, found, queue, ivals,
+        ctrl, tcur, undecided, out, rates, work, clock, end_free,
+    )  # fmt: skip
+
+
+@nb.njit(**_NO_REFCOUNT)
+def _grid_motion(
+    q0, q1, levers, resolution, continuous, model, exact, use_exact, padding, found, queue,
+    ivals, ctrl, tcur, undecided, out, rates, work, clock, end_free,
+):  # fmt: skip
+    """What :func:`motion_begin` and :func:`check_motion_ca` do for the motion ``q0 -> q1``
+    (unordered, the start assumed free), on an unpacked model and scratch held across motions:
+    :func:`motion_compiled` (``use_exact`` True) and each segment of :func:`path_segments`
+    (MOTION_NEED_EXACT when ``use_exact`` is False and the spheres cannot decide a state).
+    Returns ``(code, t, steps)`` as :func:`motion_begin` does; ``end_free`` as in
+    :func:`motion_compiled`."""
     # (the joint poses' scratch is free: every state computes its own)
     top = motion_rates(
         q0, q1, levers, model, rates, work.T, work.axes, work.contrib, work.body, work.mark
@@ -1225,33 +1242,6 @@ def motion_compiled(
         found[steps] = True  # (steps >= 1: grid state ``steps`` is the end)
         ctrl[_FOUND] += 1
         ctrl[_NEXT_K] = -1  # the bisection begins at the grid's midpoint
-    code, t = _check_motion_core(
-        q0, q1, rates, levers, steps, model, exact, True, padding, found, queue, ivals, ctrl,
-        tcur, undecided, out, work, clock,
-    )  # fmt: skip
-    return code, t, steps
-
-
-@nb.njit(**_NO_REFCOUNT)
-def _segment_motion(
-    q0, q1, levers, resolution, continuous, model, exact, use_exact, padding, found, queue,
-    ivals, ctrl, tcur, undecided, out, rates, work, clock,
-):  # fmt: skip
-    """One segment of :func:`path_segments`: what :func:`motion_begin` and
-    :func:`check_motion_ca` do for the motion ``q0 -> q1`` (unordered, the start assumed free),
-    on an unpacked model and scratch held across segments. Returns ``(code, t, steps)`` as
-    :func:`motion_begin` does (MOTION_NEED_EXACT when ``use_exact`` is False and the spheres
-    cannot decide a state)."""
-    top = motion_rates(
-        q0, q1, levers, model, rates, work.T, work.axes, work.contrib, work.body, work.mark
-    )  # fmt: skip
-    steps = max(1, int(math.ceil(top / resolution)))  # noqa: RUF046 -- an int in numba too
-    if steps + 1 > found.shape[0] or 2 * steps + 2 > queue.shape[0]:
-        return MOTION_SCRATCH_SHORT, -1.0, steps
-    cache_ok = work.cache_ok
-    for p in range(cache_ok.shape[0]):  # the pair cache holds for one motion only
-        cache_ok[p] = False
-    motion_start(steps, False, found, queue, ctrl, tcur, continuous)
     code, t = _check_motion_core(
         q0, q1, rates, levers, steps, model, exact, use_exact, padding, found, queue, ivals,
         ctrl, tcur, undecided, out, work, clock,
@@ -1296,9 +1286,9 @@ def path_segments(P, k0, levers, extents, resolution, continuous, F, I, GF, GI, 
             if abs(q0[j]) > extents[j] or abs(q1[j]) > extents[j]:
                 return k, MOTION_BEYOND_LEVERS, -1.0
         while True:
-            code, t, steps = _segment_motion(
+            code, t, steps = _grid_motion(
                 q0, q1, levers, resolution, continuous, model, exact, use_exact, padding, found,
-                queue, ivals, ctrl, tcur, undecided, out, rates, work, clock,
+                queue, ivals, ctrl, tcur, undecided, out, rates, work, clock, False,
             )  # fmt: skip
             if code != MOTION_SCRATCH_SHORT:
                 break
