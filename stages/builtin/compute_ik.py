@@ -24,10 +24,10 @@ from stages.builtin._common import (
 from stages.interface import InterfaceState
 from stages.properties import PropertyMap, Source
 from stages.solution import Solution, SubTrajectory
+from stages.solvers.base import checked_ik
 from stages.stage import Stage
 from stages.wrappers import Wrapper
 from tamp.core.collision import checker_for
-from tamp.core.kinematics import solve_ik
 from tamp.core.robot_model import RobotModel
 from tamp.core.state import RobotState
 from tamp.errors import InputError
@@ -66,27 +66,15 @@ class IKSolve:
     def plan(
         self, state: RobotState, goal: Any, *, group: str, checker: Any, budget: float, rng: Any
     ) -> IKOutcome:
-        robot = checker.robot
         time_limit = self.time_cap if math.isinf(budget) else max(0.05, min(self.time_cap, budget))
-        options = {
-            "group": group,
-            "q_seed": np.asarray(state.q, dtype=float),
-            "rng": rng,
-            "max_solutions": self.max_solutions,
-            "min_distance": self.min_distance,
-            "time_limit": time_limit,
-        }
-        ik = solve_ik(
-            robot, goal.frame, goal.X_WF, checker=checker if self.check else None, **options
-        )
+        ik, collided = checked_ik(
+            checker.robot, goal, np.asarray(state.q, dtype=float), group,
+            checker if self.check else None, rng, max_solutions=self.max_solutions,
+            min_distance=self.min_distance, time_limit=time_limit,
+        )  # fmt: skip
         if ik:
             return IKOutcome(tuple(s.q for s in ik.solutions))
-        collided: tuple[np.ndarray, ...] = ()
-        if self.check and "collision" in ik.reason:
-            # every solution found collided: find them again unchecked to name the pairs
-            free = solve_ik(robot, goal.frame, goal.X_WF, **options)
-            collided = tuple(s.q for s in free.solutions)
-        return IKOutcome((), ik.reason, collided)
+        return IKOutcome((), ik.reason, tuple(collided or ()))
 
     def failure(self, why: str) -> IKOutcome:
         """The outcome of a job that could not run (it raised in a worker, or the worker died)."""

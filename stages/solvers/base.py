@@ -13,7 +13,7 @@ import numpy as np
 
 from stages.solvers.goals import Goal, JointGoal, PoseGoal
 from tamp.core.collision import CollisionChecker
-from tamp.core.kinematics import solve_ik
+from tamp.core.kinematics import IKResult, solve_ik
 from tamp.core.robot_model import RobotModel
 from tamp.core.state import RobotState
 from tamp.errors import InputError
@@ -26,6 +26,7 @@ __all__ = [
     "SolverResult",
     "check_positive",
     "check_scale",
+    "checked_ik",
     "goal_q",
     "goal_vectors",
     "group_joints",
@@ -164,6 +165,37 @@ def timed(
     )
 
 
+def checked_ik(
+    robot: RobotModel,
+    goal: PoseGoal,
+    q0: np.ndarray,
+    group: str,
+    checker: CollisionChecker | None,
+    rng: np.random.Generator,
+    *,
+    max_solutions: int,
+    min_distance: float,
+    time_limit: float,
+) -> tuple[IKResult, list[np.ndarray] | None]:
+    """:func:`~tamp.core.kinematics.solve_ik` of a pose goal from the seed ``q0`` (rad),
+    solutions checked with ``checker`` (None: unchecked), and when every solution it found
+    collided, those solutions found again without the check, to name the pairs: ``(result,
+    collided)``, ``collided`` None unless the result failed for collisions."""
+    options = {
+        "group": group,
+        "q_seed": q0,
+        "rng": rng,
+        "max_solutions": max_solutions,
+        "min_distance": min_distance,
+        "time_limit": time_limit,
+    }
+    ik = solve_ik(robot, goal.frame, goal.X_WF, checker=checker, **options)
+    if ik or checker is None or "collision" not in ik.reason:
+        return ik, None
+    free = solve_ik(robot, goal.frame, goal.X_WF, **options)
+    return ik, [s.q for s in free.solutions]
+
+
 def ik_goals(
     robot: RobotModel,
     goal: PoseGoal,
@@ -179,41 +211,21 @@ def ik_goals(
     """Collision-free IK solutions of a pose goal (the start's seed first), or a reason with
     the colliding pair: ``(solutions, message, pair, status)``; the status is ``SUCCESS``,
     ``IK_FAILURE`` (no solution) or ``INVALID_GOAL`` (every solution collides)."""
-    ik = solve_ik(
-        robot,
-        goal.frame,
-        goal.X_WF,
-        group=group,
-        q_seed=q0,
-        rng=rng,
-        max_solutions=max_solutions,
-        min_distance=min_distance,
-        checker=checker,
-        time_limit=time_limit,
-    )
+    ik, collided = checked_ik(
+        robot, goal, q0, group, checker, rng, max_solutions=max_solutions,
+        min_distance=min_distance, time_limit=time_limit,
+    )  # fmt: skip
     if ik:
         return [s.q for s in ik.solutions], "", None, MotionStatus.SUCCESS
-    if "collision" not in ik.reason:
+    if collided is None:
         return [], f"IK: {ik.reason}", None, MotionStatus.IK_FAILURE
-    # every solution collided: find them again without the checker to name the pairs
-    free = solve_ik(
-        robot,
-        goal.frame,
-        goal.X_WF,
-        group=group,
-        q_seed=q0,
-        rng=rng,
-        max_solutions=max_solutions,
-        min_distance=min_distance,
-        time_limit=time_limit,
-    )
     pairs: list[tuple[str, str]] = []
-    for s in free.solutions:
-        pair = checker.first_colliding_pair(s.q)
+    for q in collided:
+        pair = checker.first_colliding_pair(q)
         if pair is not None and pair not in pairs:
             pairs.append(pair)
     named = ", ".join(pair_text(p) for p in pairs) or "unknown pairs"
-    n = len(free.solutions) or "the"
+    n = len(collided) or "the"
     return (
         [],
         f"IK: all {n} solution(s) in collision: {named}",

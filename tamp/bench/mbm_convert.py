@@ -25,7 +25,6 @@ import argparse
 import json
 import logging
 import math
-import os
 import re
 import tarfile
 import tempfile
@@ -36,6 +35,7 @@ import yaml
 
 from tamp.bench.mbm_data import load_mbm_file
 from tamp.errors import InputError
+from tamp.solution_file.storage import write_text_beside
 
 __all__ = ["ARM_JOINTS", "convert_archive", "main", "problem_from_yaml", "read_archive"]
 
@@ -307,21 +307,6 @@ def read_archive(tar_path: str | Path, sets: list[str] | None = None) -> dict[st
     return out
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` whole: a temporary file in the same folder, then a rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # (mkstemp makes it private; a set file is not)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def convert_archive(
     tar_path: str | Path, out_dir: str | Path, sets: list[str] | None = None
 ) -> dict[str, int]:
@@ -340,7 +325,7 @@ def convert_archive(
             trial.write_text(json.dumps(content), encoding="utf-8")
             counts[name] = len(load_mbm_file(trial))  # what tamp bench mbm will read
         for name, content in data.items():
-            _write_atomic(out_dir / f"{name}.json", json.dumps(content))
+            write_text_beside(out_dir / f"{name}.json", json.dumps(content))
             log.debug("%s: %d problems -> %s", name, counts[name], out_dir / f"{name}.json")
     return counts
 

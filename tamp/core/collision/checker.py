@@ -235,15 +235,16 @@ class CollisionChecker:
         """Pinocchio's ``GeometryData`` for the exact (coal) checks, made at the first use: a
         checker whose states the spheres decide never needs it (a task that changes its scene
         at every step builds a checker per scene)."""
-        if self._coal is None:
-            self._coal = _coal_scratch(self._model, self.geometry_model, self.padding)
-        return self._coal[0]
+        return self._coal_made()[0]
 
     @property
     def _broadphase(self) -> Any:
+        return self._coal_made()[1]
+
+    def _coal_made(self) -> tuple[Any, Any]:
         if self._coal is None:
             self._coal = _coal_scratch(self._model, self.geometry_model, self.padding)
-        return self._coal[1]
+        return self._coal
 
     # ------------------------------------------------------------------ bookkeeping
 
