@@ -210,10 +210,49 @@ class JobStats:
     errors: int = 0
     #: workers that died during the run (replaced)
     worker_deaths: int = 0
+    #: 1 when the run found a worker starved of CPU time and planned on here (see
+    #: :class:`StageJobs`)
+    starved: int = 0
 
     def to_dict(self) -> dict[str, float]:
         """Plain data."""
         return dict(self.__dict__)
+
+
+#: While the scheduler waits for a worker's job, it looks this often (s) whether the worker is
+#: getting CPU time ...
+STARVATION_CHECK_S = 0.05
+#: ... and after this long (s) a worker that got less than :data:`STARVED_SHARE` of a core
+#: counts as starved. A worker at idle priority (:data:`stages.worker_pool.DEFAULT_PRIORITY`)
+#: gets no CPU time while every core is busy with processes of normal priority; a worker that
+#: computes a long job is not starved however long it takes.
+STARVED_AFTER_S = 0.25
+STARVED_SHARE = 0.1
+
+
+class _StarvationWatch:
+    """Whether the worker running job ``job_id`` is starved of CPU time while the scheduler
+    waits for it (from ``t0``, perf_counter time): its process's CPU seconds against the wall
+    clock, measured over windows of :data:`STARVED_AFTER_S`."""
+
+    def __init__(self, pool: WorkerPool, job_id: int | None, t0: float) -> None:
+        self.pool, self.job_id = pool, job_id
+        self.t0 = self.t_mark = t0
+        self.cpu_mark = None if job_id is None else pool.worker_cpu_s(job_id)
+        self.share = 1.0
+        self.waited = 0.0
+
+    def starved(self) -> bool:
+        now = perf_counter()
+        self.waited = now - self.t0
+        if self.cpu_mark is None or now - self.t_mark < STARVED_AFTER_S:
+            return False
+        cpu = self.pool.worker_cpu_s(self.job_id)  # type: ignore[arg-type]
+        if cpu is None:
+            return False
+        self.share = (cpu - self.cpu_mark) / (now - self.t_mark)
+        self.t_mark, self.cpu_mark = now, cpu
+        return self.share < STARVED_SHARE
 
 
 class StageJobs:
@@ -232,6 +271,10 @@ class StageJobs:
         #: keys whose results a stage took (a speculation does not run them again)
         self._used: set[bytes] = set()
         self._peeked: dict[tuple[Any, ...], _Captured | None] = {}
+        #: set when a worker got no CPU time while the scheduler waited for it (every core
+        #: busy with other programs, the workers at idle priority): from then on, this run
+        #: submits nothing more and runs every job it needs here
+        self.starved = False
 
     # ------------------------------------------------------------------ the stage's call
     def result(self, stage: Any, key: bytes, job: MotionJob, robot: Any, scene: Any) -> Any:
@@ -241,26 +284,27 @@ class StageJobs:
         if self.peeking:
             raise _Captured(key, job, scene)
         if key not in self._done:
-            if key not in self._inflight_keys:
-                self.stats.local += 1
-                self._used.add(key)
-                self.prefetch()
-                t0 = perf_counter()
-                c0 = process_time()
-                try:
-                    result = run_motion_job(job, robot, scene)
-                except Exception as error:  # as a worker reports it (see the module docstring)
-                    result = self._failed(job, f"{type(error).__name__}: {error}")
-                    self.stats.errors += 1
-                self.stats.local_s += perf_counter() - t0
-                self.stats.local_cpu_s += process_time() - c0
-                self._collect(timeout=0.0)
-                return result
+            if key not in self._inflight_keys or self.starved:
+                return self._run_here(key, job, robot, scene)
             self.prefetch()
             t0 = perf_counter()
+            watch = _StarvationWatch(self.pool, self._job_id(key), t0)
             while key not in self._done:
-                self._collect()
+                self._collect(timeout=STARVATION_CHECK_S)
+                if key in self._done:
+                    break
                 self.prefetch()
+                if watch.starved():
+                    self.stats.wait_s += perf_counter() - t0
+                    self.starved = True
+                    self.stats.starved += 1
+                    logger.info(
+                        "a stage worker got %.0f %% of a core in %.2f s of waiting for it: the "
+                        "rest of this run is planned in this process",
+                        100 * watch.share,
+                        watch.waited,
+                    )
+                    return self._run_here(key, job, robot, scene)
             self.stats.wait_s += perf_counter() - t0
         else:
             self.prefetch()
@@ -270,6 +314,27 @@ class StageJobs:
         if outcome.error is not None:
             return self._failed(job, outcome.error)
         return outcome.result
+
+    def _run_here(self, key: bytes, job: MotionJob, robot: Any, scene: Any) -> Any:
+        """Run ``job`` in the planning process (while the workers compute what comes after
+        it); a worker's outcome for it that comes later is not used."""
+        self.stats.local += 1
+        self._used.add(key)
+        self.prefetch()
+        t0 = perf_counter()
+        c0 = process_time()
+        try:
+            result = run_motion_job(job, robot, scene)
+        except Exception as error:  # as a worker reports it (see the module docstring)
+            result = self._failed(job, f"{type(error).__name__}: {error}")
+            self.stats.errors += 1
+        self.stats.local_s += perf_counter() - t0
+        self.stats.local_cpu_s += process_time() - c0
+        self._collect(timeout=0.0)
+        return result
+
+    def _job_id(self, key: bytes) -> int | None:
+        return next((i for i, k in self._inflight.items() if k == key), None)
 
     @staticmethod
     def _failed(job: MotionJob, why: str) -> Any:
@@ -313,6 +378,8 @@ class StageJobs:
     def prefetch(self) -> None:
         """Give every idle worker the best waiting job that is not started yet (see the module
         docstring)."""
+        if self.starved:
+            return
         free = self.pool.idle()
         if free <= 0:
             return

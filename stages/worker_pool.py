@@ -38,9 +38,13 @@ from tamp.core.scene import AttachedObject, Scene, WorldObject
 from tamp.errors import InputError, TampError
 
 __all__ = [
+    "DEFAULT_PRIORITY",
+    "PRIORITIES",
     "JobOutcome",
     "MotionJob",
     "WorkerPool",
+    "configured_priority",
+    "resolve_priority",
     "run_motion_job",
     "scene_from_value",
     "scene_to_value",
@@ -53,6 +57,41 @@ logger = logging.getLogger(__name__)
 #: Seconds a worker may take to start (import, load a robot, warm its kernels) before the pool
 #: reports it as failed; a safety stop, not a limit planning depends on.
 START_TIMEOUT_S = 600.0
+
+#: The workers' scheduling priorities (:func:`stages.worker_process.lower_priority`):
+#:
+#: - ``"idle"``: the workers run on the CPU time the planning process and the machine's other
+#:   programs leave free, and waking one never takes the planning process's core. The
+#:   planning process is the run's critical path (it runs the scheduler, the stage code and
+#:   every job it needs before a worker could start it); on a machine with fewer cores than
+#:   workers plus one, a worker woken at normal priority takes its core. Measured on 2 cores
+#:   with 2 workers (``tamp bench tasks --tasks pick_pour_place --workers 1,2 --repeat 5``,
+#:   three alternations each): 2 workers took 0.66-0.71 of 1 worker's time at idle, 0.74-0.75
+#:   at normal, 0.70-0.74 with SCHED_BATCH (no wake-up preemption, fair shares). A worker that
+#:   gets no CPU time (every core busy with other programs) is noticed by
+#:   :class:`stages.stage_jobs.StageJobs`, which then plans the rest of the run itself.
+#: - ``"normal"``: the workers share the cores with the planning process as equals (with
+#:   other programs busy, they still get their share).
+#: - ``"auto"`` (the default): idle when the workers and the planning process are more than
+#:   the machine's cores, else normal (then every process has a core of its own, and normal
+#:   priority keeps the workers' share when other programs get busy).
+#:
+#: The environment variable ``TAMP_WORKER_PRIORITY`` chooses for the process-wide pools
+#: (:func:`worker_pool`).
+PRIORITIES = ("auto", "idle", "normal")
+DEFAULT_PRIORITY = "auto"
+
+
+def resolve_priority(priority: str, size: int) -> str:
+    """``"idle"`` or ``"normal"`` for a pool of ``size`` workers (``"auto"`` resolved for this
+    machine: see :data:`PRIORITIES`)."""
+    if priority not in PRIORITIES:
+        raise InputError(
+            f"a worker pool's priority must be one of {', '.join(PRIORITIES)}, got {priority!r}"
+        )
+    if priority != "auto":
+        return priority
+    return "idle" if size + 1 > (os.cpu_count() or 1) else "normal"
 
 
 @dataclass(frozen=True)
@@ -171,10 +210,12 @@ class WorkerPool:
     Use :func:`worker_pool` for the process-wide pool of a size; ``close()`` ends the workers.
     """
 
-    def __init__(self, size: int) -> None:
+    def __init__(self, size: int, *, priority: str = DEFAULT_PRIORITY) -> None:
         if isinstance(size, bool) or not isinstance(size, int) or size < 1:
             raise InputError(f"a worker pool needs a positive number of workers, got {size!r}")
         self.size = size
+        #: ``"idle"`` or ``"normal"`` (see :data:`PRIORITIES`)
+        self.priority = resolve_priority(priority, size)
         self._robots: list[str] = []
         self._scene_ids: dict[Hashable, int] = {}
         self._scene_values: dict[int, tuple] = {}
@@ -201,6 +242,9 @@ class WorkerPool:
         out = Connection(to_child_w, readable=False)
         conn = Connection(from_child_r, writable=False)
         worker = _Worker(index, process, out, conn)
+        if self.priority != "normal":  # (set by the worker before its first job)
+            with contextlib.suppress(OSError, ValueError):  # a dead worker: reported by its job
+                out.send(("priority", self.priority))
         for key in self._robots:
             self._load_robot(worker, key)
         return worker
@@ -238,8 +282,11 @@ class WorkerPool:
             try:
                 w.process.wait(timeout=5.0)
             except subprocess.TimeoutExpired:
+                # (a worker at idle priority on a machine whose every core is busy may not
+                # get the CPU time to stop, nor soon to die: it is killed and left to go)
                 w.process.kill()
-                w.process.wait(timeout=5.0)
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    w.process.wait(timeout=1.0)
             w.out.close()
             w.conn.close()
         self._workers = []
@@ -257,6 +304,23 @@ class WorkerPool:
     def busy(self) -> int:
         """How many workers run a job."""
         return self.size - self.idle()
+
+    def worker_cpu_s(self, job_id: int) -> float | None:
+        """The CPU seconds used so far by the process of the worker that runs job ``job_id``
+        (all of its jobs, from the system's process table); None when no worker runs it or
+        the system does not tell (only Linux's ``/proc`` is read)."""
+        worker = next((w for w in self._workers if w.job == job_id), None)
+        if worker is None:
+            return None
+        try:
+            with open(f"/proc/{worker.process.pid}/stat", "rb") as f:
+                stat = f.read()
+            # the fields after the command name (in parentheses, which may hold spaces):
+            # utime and stime are the 14th and 15th of the line, in clock ticks
+            fields = stat[stat.rindex(b")") + 2 :].split()
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except (OSError, ValueError, IndexError):
+            return None
 
     def submit(self, job: MotionJob, scene: Scene) -> int:
         """Give ``job`` to an idle worker (there must be one: see :meth:`idle`); returns the
@@ -326,15 +390,29 @@ class WorkerPool:
         return JobOutcome(job_id, error=why)
 
 
-_POOLS: dict[int, WorkerPool] = {}
+_POOLS: dict[tuple[int, str], WorkerPool] = {}
 
 
-def worker_pool(size: int) -> WorkerPool:
-    """The process-wide pool of ``size`` workers (started at the first call)."""
-    pool = _POOLS.get(size)
+def configured_priority(size: int) -> str:
+    """The priority (``"idle"`` or ``"normal"``) of the process-wide pool of ``size`` workers:
+    the environment variable ``TAMP_WORKER_PRIORITY``, else :data:`DEFAULT_PRIORITY`,
+    resolved for this machine."""
+    priority = os.environ.get("TAMP_WORKER_PRIORITY") or DEFAULT_PRIORITY
+    if priority not in PRIORITIES:
+        raise InputError(
+            f"TAMP_WORKER_PRIORITY must be one of {', '.join(PRIORITIES)}, got {priority!r}"
+        )
+    return resolve_priority(priority, size)
+
+
+def worker_pool(size: int, priority: str | None = None) -> WorkerPool:
+    """The process-wide pool of ``size`` workers at ``priority`` (started at the first call;
+    None: :func:`configured_priority`)."""
+    priority = configured_priority(size) if priority is None else resolve_priority(priority, size)
+    pool = _POOLS.get((size, priority))
     if pool is None:
-        pool = _POOLS[size] = WorkerPool(size)
-        logger.info("started %d stage worker(s): pids %s", size, pool.pids)
+        pool = _POOLS[size, priority] = WorkerPool(size, priority=priority)
+        logger.info("started %d stage worker(s) at %s priority: pids %s", size, priority, pool.pids)
     return pool
 
 

@@ -5,6 +5,8 @@ and answers on ``FD_OUT`` (pickled tuples, :mod:`multiprocessing.connection` fra
 
 - ``("robot", config_path)``: load the robot and warm its kernels; answers ``("ready",
   config_path, error or None)``;
+- ``("priority", name)``: run the jobs from the next one on at this scheduling priority
+  (:func:`lower_priority`; loading and warming a robot stays at the normal one);
 - ``("scene", scene_id, value)``: keep a scene (:func:`stages.worker_pool.scene_to_value`);
 - ``("job", job_id, MotionJob, scene_id)``: run it; answers ``("done", job_id, result)`` or
   ``("error", job_id, "ExceptionType: message")``, each with the job's CPU seconds last;
@@ -18,7 +20,31 @@ import time
 from multiprocessing.connection import Connection
 from typing import Any
 
-__all__ = ["serve"]
+__all__ = ["lower_priority", "serve"]
+
+
+def lower_priority(name: str) -> str:
+    """Lower this process's scheduling priority to ``name`` and return what was set:
+    ``"idle"`` is Linux's SCHED_IDLE (the process runs only on CPU time that no process of
+    normal priority wants, and waking it never takes a core from one); where the system has
+    no SCHED_IDLE, the lowest nice value (``"nice"``); ``"normal"`` changes nothing. A process
+    cannot raise its priority again (without privileges), so this is done once."""
+    import os
+
+    if name != "idle":
+        return "normal"
+    policy = getattr(os, "SCHED_IDLE", None)
+    if policy is not None:
+        try:
+            os.sched_setscheduler(0, policy, os.sched_param(0))
+            return "idle"
+        except OSError:
+            pass
+    try:
+        os.nice(19)
+        return "nice"
+    except OSError:
+        return "normal"
 
 
 def serve(inbox: Connection, outbox: Connection) -> None:
@@ -30,6 +56,7 @@ def serve(inbox: Connection, outbox: Connection) -> None:
 
     robots: dict[str, Any] = {}
     scenes: dict[int, Scene] = {}
+    priority: str | None = None  # to set before the next job
     while True:
         try:
             message = inbox.recv()
@@ -46,10 +73,15 @@ def serve(inbox: Connection, outbox: Connection) -> None:
                 outbox.send(("ready", key, None))
             except Exception as error:  # reported to the pool, which raises it there
                 outbox.send(("ready", key, f"{type(error).__name__}: {error}"))
+        elif kind == "priority":
+            priority = message[1]
         elif kind == "scene":
             scenes[message[1]] = scene_from_value(message[2])
         elif kind == "job":
             job_id, job, scene_id = message[1], message[2], message[3]
+            if priority is not None:
+                lower_priority(priority)
+                priority = None
             t0 = time.process_time()
             try:
                 result = run_motion_job(job, robots[job.robot], scenes[scene_id])

@@ -29,7 +29,9 @@ For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place`
   ``ten_solutions_cpu_s_workers_N``: the CPU seconds of the planning process over the whole
   pipeline call (median) and ``ten_solutions_worker_cpu_s_workers_N`` the workers' CPU seconds
   on the run's jobs: on a machine that others load, the wall-clock figures say little, these
-  say where the work went (the planning process's share is the part that stays serial).
+  say where the work went (the planning process's share is the part that stays serial);
+  ``workers_priority``: the workers' scheduling priority for each N > 1
+  (:data:`stages.worker_pool.PRIORITIES`; ``TAMP_WORKER_PRIORITY`` chooses).
   Issue 20's target: pick_pour_place ``ten_solutions_s_workers_2`` <= 0.6 x
   ``ten_solutions_s_workers_1`` on a 2-core machine.
 
@@ -81,6 +83,7 @@ def planning_s(run: Any) -> float:
 
 def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, Any]:
     """The ten-solution run with each number of stage workers (see the module docstring)."""
+    from stages.worker_pool import configured_priority
     from tasks.pipeline import run_pipeline
 
     times: dict[int, list[float]] = {n: [] for n in workers}
@@ -109,6 +112,7 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
         out[f"ten_solutions_worker_cpu_s_workers_{n}"] = statistics.median(worker_cpu[n])
     first = costs[workers[0]]
     out["workers_same_solutions"] = all(costs[n] == first for n in workers)
+    out["workers_priority"] = {str(n): configured_priority(n) for n in workers if n > 1}
     out["workers_jobs"] = jobs
     return out
 

@@ -6,6 +6,8 @@ The determinism across N on a real task is tested in tests/tasks/test_plan_worke
 from __future__ import annotations
 
 import dataclasses
+import os
+import signal
 from typing import Any
 
 import numpy as np
@@ -253,3 +255,78 @@ def test_ik_runs_as_a_job_with_the_same_solutions_and_failures(panda):
     assert far1.failures[0].comment.startswith("no IK solution: ")
     # the two IK calls and the link's motions: all of them jobs
     assert r2.jobs is not None and r2.jobs.submitted + r2.jobs.local >= 2 + len(r2.solutions)
+
+
+idle_only = pytest.mark.skipif(not hasattr(os, "SCHED_IDLE"), reason="the system has no SCHED_IDLE")
+
+
+@idle_only
+def test_workers_at_idle_priority_give_the_same_solution_and_run_at_idle(panda, monkeypatch):
+    """TAMP_WORKER_PRIORITY=idle: the job runs in a worker that runs at SCHED_IDLE, and the
+    motion is the one planned here."""
+    from stages.worker_pool import worker_pool
+
+    monkeypatch.setenv("TAMP_WORKER_PRIORITY", "idle")
+    one = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S)
+    two = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+
+    pool = worker_pool(2)
+    assert pool.priority == "idle"
+    assert two.jobs is not None and two.jobs.submitted == 1 and two.jobs.starved == 0
+    assert two.costs == one.costs
+    assert _positions(two) and _same(_positions(two), _positions(one))
+    # (a worker lowers its priority before its first job: the one that ran it is idle now)
+    assert os.SCHED_IDLE in [os.sched_getscheduler(pid) for pid in pool.pids]
+
+
+@idle_only
+def test_a_worker_that_gets_no_cpu_time_is_noticed_and_the_run_plans_on_here(panda, monkeypatch):
+    """Workers that get no CPU time (stopped here; at idle priority, every core busy with other
+    programs): the scheduler stops waiting for them, plans the job itself and submits nothing
+    more, and the solution is the same."""
+    from stages.stage_jobs import STARVED_AFTER_S
+    from stages.worker_pool import worker_pool
+
+    monkeypatch.setenv("TAMP_WORKER_PRIORITY", "idle")
+    one = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S)
+    _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+    pool = worker_pool(2)
+    for pid in pool.pids:
+        os.kill(pid, signal.SIGSTOP)
+    try:
+        two = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+    finally:
+        for pid in pool.pids:
+            os.kill(pid, signal.SIGCONT)
+
+    assert two.jobs is not None
+    assert (two.jobs.starved, two.jobs.submitted, two.jobs.local, two.jobs.used) == (1, 1, 1, 0)
+    assert two.jobs.wait_s >= STARVED_AFTER_S
+    assert two.costs == one.costs
+    assert _positions(two) and _same(_positions(two), _positions(one))
+    # the pool works on: the next run's job runs in a worker again
+    again = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+    assert again.jobs is not None and again.jobs.starved == 0 and again.costs == one.costs
+
+
+def test_a_bad_worker_priority_is_an_input_error_naming_it(monkeypatch):
+    """TAMP_WORKER_PRIORITY must name a priority; a pool's priority too."""
+    from stages.worker_pool import WorkerPool, configured_priority
+
+    monkeypatch.setenv("TAMP_WORKER_PRIORITY", "realtime")
+    with pytest.raises(InputError, match="TAMP_WORKER_PRIORITY must be one of auto, idle"):
+        configured_priority(2)
+    with pytest.raises(InputError, match="priority must be one of auto, idle, normal"):
+        WorkerPool(1, priority="high")
+
+
+def test_auto_priority_is_idle_only_when_the_cores_are_fewer_than_the_processes(monkeypatch):
+    """auto: idle when the workers and the planning process are more than the cores."""
+    from stages.worker_pool import resolve_priority
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    assert resolve_priority("auto", 1) == "normal"
+    assert resolve_priority("auto", 2) == "idle"
+    monkeypatch.setattr(os, "cpu_count", lambda: 8)
+    assert resolve_priority("auto", 2) == "normal"
+    assert resolve_priority("normal", 7) == "normal" and resolve_priority("idle", 1) == "idle"
