@@ -222,12 +222,14 @@ class JobStats:
 #: While the scheduler waits for a worker's job, it looks this often (s) whether the worker is
 #: getting CPU time ...
 STARVATION_CHECK_S = 0.05
-#: ... and after this long (s) a worker that got less than :data:`STARVED_SHARE` of a core
-#: counts as starved. A worker at idle priority (:data:`stages.worker_pool.DEFAULT_PRIORITY`)
-#: gets no CPU time while every core is busy with processes of normal priority; a worker that
-#: computes a long job is not starved however long it takes.
-STARVED_AFTER_S = 0.25
-STARVED_SHARE = 0.1
+#: ... and a worker that got less than :data:`STARVED_SHARE` of a core over a window of this
+#: long (s) counts as starved. A worker at idle priority (:data:`stages.worker_pool.PRIORITIES`)
+#: gets next to nothing while every core is busy with processes of normal priority (measured
+#: with two busy loops on the 2-core machine: under 1 %); one that computes a long job is not
+#: starved however long it takes. (The system counts CPU time in ticks of 10 ms: a window of
+#: 0.1 s sees a worker's share in steps of a tenth.)
+STARVED_AFTER_S = 0.1
+STARVED_SHARE = 0.25
 
 
 class _StarvationWatch:
@@ -275,6 +277,10 @@ class StageJobs:
         #: busy with other programs, the workers at idle priority): from then on, this run
         #: submits nothing more and runs every job it needs here
         self.starved = False
+        #: after a run that found its workers starved (``pool.starved``), the next ones submit
+        #: jobs but do not wait for them (a job still running is run here too), until a worker
+        #: delivers a job of theirs: then the workers get CPU time again
+        self.probation = pool.starved
 
     # ------------------------------------------------------------------ the stage's call
     def result(self, stage: Any, key: bytes, job: MotionJob, robot: Any, scene: Any) -> Any:
@@ -284,7 +290,7 @@ class StageJobs:
         if self.peeking:
             raise _Captured(key, job, scene)
         if key not in self._done:
-            if key not in self._inflight_keys or self.starved:
+            if key not in self._inflight_keys or self.starved or self.probation:
                 return self._run_here(key, job, robot, scene)
             self.prefetch()
             t0 = perf_counter()
@@ -296,7 +302,7 @@ class StageJobs:
                 self.prefetch()
                 if watch.starved():
                     self.stats.wait_s += perf_counter() - t0
-                    self.starved = True
+                    self.starved = self.pool.starved = True
                     self.stats.starved += 1
                     logger.info(
                         "a stage worker got %.0f %% of a core in %.2f s of waiting for it: the "
@@ -364,6 +370,8 @@ class StageJobs:
 
     def _collect(self, timeout: float | None = None) -> None:
         for outcome in self.pool.wait(timeout):
+            if self.probation:  # a worker delivered (this run's job or not): it gets CPU again
+                self.probation = self.pool.starved = False
             key = self._inflight.pop(outcome.job_id, None)
             if key is None:
                 continue  # a job of an earlier run

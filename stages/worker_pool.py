@@ -222,6 +222,10 @@ class WorkerPool:
         self._ids = itertools.count(1)
         #: workers replaced after they died (for reports)
         self.deaths = 0
+        #: set by the scheduler when a worker got no CPU time while it waited (see
+        #: :class:`stages.stage_jobs.StageJobs`: the next runs do not wait for the workers
+        #: until one delivers a result in time)
+        self.starved = False
         self._workers = [self._start(i) for i in range(size)]
 
     # ------------------------------------------------------------------ lifecycle

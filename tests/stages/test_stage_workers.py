@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import signal
+import time
 from typing import Any
 
 import numpy as np
@@ -261,33 +262,43 @@ idle_only = pytest.mark.skipif(not hasattr(os, "SCHED_IDLE"), reason="the system
 
 
 @idle_only
-def test_workers_at_idle_priority_give_the_same_solution_and_run_at_idle(panda, monkeypatch):
-    """TAMP_WORKER_PRIORITY=idle: the job runs in a worker that runs at SCHED_IDLE, and the
-    motion is the one planned here."""
+def test_a_worker_lowers_itself_to_idle_priority():
+    """stages.worker_process.lower_priority("idle") puts the process at SCHED_IDLE."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os; from stages.worker_process import lower_priority; "
+        "print(lower_priority('idle'), os.sched_getscheduler(0) == os.SCHED_IDLE)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["idle", "True"]
+
+
+@idle_only
+def test_workers_at_idle_priority_give_the_same_solution(panda, monkeypatch):
+    """TAMP_WORKER_PRIORITY=idle: a pool of idle workers, and the motion is the one planned
+    here (where the job ran depends on how busy the machine is: not asserted)."""
     from stages.worker_pool import worker_pool
 
     monkeypatch.setenv("TAMP_WORKER_PRIORITY", "idle")
     one = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S)
     two = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
 
-    pool = worker_pool(2)
-    assert pool.priority == "idle"
-    assert two.jobs is not None and two.jobs.submitted == 1 and two.jobs.starved == 0
+    assert worker_pool(2).priority == "idle"
+    assert two.jobs is not None and two.jobs.submitted == 1
     assert two.costs == one.costs
     assert _positions(two) and _same(_positions(two), _positions(one))
-    # (a worker lowers its priority before its first job: the one that ran it is idle now)
-    assert os.SCHED_IDLE in [os.sched_getscheduler(pid) for pid in pool.pids]
 
 
-@idle_only
-def test_a_worker_that_gets_no_cpu_time_is_noticed_and_the_run_plans_on_here(panda, monkeypatch):
+def test_a_worker_that_gets_no_cpu_time_is_noticed_and_the_run_plans_on_here(panda):
     """Workers that get no CPU time (stopped here; at idle priority, every core busy with other
     programs): the scheduler stops waiting for them, plans the job itself and submits nothing
-    more, and the solution is the same."""
+    more, and the solution is the same; the next runs do not wait for the workers until one
+    delivers a job, and then use them again."""
     from stages.stage_jobs import STARVED_AFTER_S
     from stages.worker_pool import worker_pool
 
-    monkeypatch.setenv("TAMP_WORKER_PRIORITY", "idle")
     one = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S)
     _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
     pool = worker_pool(2)
@@ -304,9 +315,23 @@ def test_a_worker_that_gets_no_cpu_time_is_noticed_and_the_run_plans_on_here(pan
     assert two.jobs.wait_s >= STARVED_AFTER_S
     assert two.costs == one.costs
     assert _positions(two) and _same(_positions(two), _positions(one))
-    # the pool works on: the next run's job runs in a worker again
-    again = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
-    assert again.jobs is not None and again.jobs.starved == 0 and again.costs == one.costs
+    assert pool.starved
+    # the next run does not wait for the workers: its job, still running in a worker when the
+    # Connect needs it, runs here too
+    after = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+    assert after.jobs is not None and after.jobs.starved == 0 and after.jobs.wait_s == 0.0
+    assert after.costs == one.costs
+    # once a worker delivers a job (the outcome is read by a later run), they are used again
+    deadline = time.monotonic() + BUDGET_S  # a safety stop only
+    while pool.starved and time.monotonic() < deadline:
+        again = _connect_task(panda, JointInterpolationPlanner()).plan(
+            1, timeout=BUDGET_S, workers=2
+        )
+        assert again.costs == one.costs
+    assert not pool.starved
+    back = _connect_task(panda, JointInterpolationPlanner()).plan(1, timeout=BUDGET_S, workers=2)
+    assert back.jobs is not None
+    assert (back.jobs.submitted, back.jobs.used, back.jobs.local) == (1, 1, 0)
 
 
 def test_a_bad_worker_priority_is_an_input_error_naming_it(monkeypatch):
