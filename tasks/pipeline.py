@@ -24,9 +24,10 @@
    Each action is a serial container named ``"<k> <action> <args>"``, so a failure's stage path
    names its action. The stage framework solves the tree with alternatives over grasps, IK
    solutions and placements, cheapest first.
-4. **Setup before the clock**: the kernels are compiled (:func:`tamp.warmup.warm_up`) and the
-   grasps of every movable object are read from the grasp database (simulated in pybullet only
-   where it lacks them) before the planning budget starts; both times are recorded.
+4. **Setup before the clock**: the kernels are compiled (:func:`tamp.warmup.warm_up`), the
+   sphere models of the movable objects are built or read, and the grasps of every movable
+   object are read from the grasp database (simulated in pybullet only where it lacks them)
+   before the planning budget starts; the times are recorded.
 
 The result (:class:`PipelineResult`) holds the symbolic plan, the stage tree, the planning
 result, and writes the solution file with the plan, the action of each stage and the spec.
@@ -816,6 +817,19 @@ def _add_actions(
 # ================================================================================ setup
 
 
+def _held_object_spheres(spec: TaskSpec) -> None:
+    """The sphere models of the movable objects, which the collision checker needs once the
+    robot holds one (:func:`tamp.core.collision.geometry.object_spheres`, kept on disk): built
+    or read here, before the clock, not at the first scene with the object held (a mesh takes
+    0.1-0.2 s to build, in the planning process and again in every stage worker; the workers
+    then read what this wrote)."""
+    from tamp.core.collision.geometry import object_spheres
+
+    for obj in spec.scene().objects.values():
+        if obj.movable:
+            object_spheres(obj.shape)
+
+
 def annotated_grasps(spec: TaskSpec, name: str, robot: Any) -> list[Any]:
     """The spec's annotated grasps of object ``name`` as :class:`grasping.Grasp` values."""
     from grasping import load_gripper
@@ -992,6 +1006,7 @@ def run_pipeline(
     t0 = time.perf_counter()
     warm = warm_up(spec.robot)
     setup["compile_s"] = warm.seconds if warm.fresh else 0.0
+    _held_object_spheres(spec)
     setup["warm_up_s"] = time.perf_counter() - t0
 
     grasps: dict[str, list[Any]] = {}

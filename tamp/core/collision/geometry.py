@@ -46,11 +46,14 @@ __all__ = [
     "exact_of_geometry",
     "exact_of_shape",
     "load_or_build_robot_spheres",
+    "load_or_build_spheres",
     "mesh_hull",
     "mesh_planes",
+    "object_spheres",
     "pack_exact_shapes",
     "robot_sphere_inputs",
     "robot_spheres",
+    "shape_input",
     "shape_spheres",
     "sphere_cache_key",
     "sphere_sources",
@@ -193,10 +196,43 @@ def load_or_build_robot_spheres(
 ) -> tuple[tuple[SphereTree, SphereSet], ...]:
     """:func:`build_robot_spheres` of ``robot``, read from ``folder`` (by default
     :func:`~tamp.core.collision.sphere_model.sphere_cache_path`) when built before from the same
-    inputs by the same code, else built and stored there. A cache that cannot be read or written
-    (damaged, a read-only folder) is rebuilt or skipped with a debug message, never an error:
+    inputs by the same code, else built and stored there (:func:`load_or_build_spheres`):
     building takes about 3 s for the Panda, reading a few milliseconds."""
-    inputs = robot_sphere_inputs(robot)
+    return load_or_build_spheres(robot_sphere_inputs(robot), folder)
+
+
+def shape_input(shape: Shape) -> GeometryInput:
+    """What the sphere models of a scene object's ``shape`` are built from (as
+    :func:`robot_sphere_inputs` says it for a robot's geometries): the same models as
+    :func:`shape_spheres` gives."""
+    if isinstance(shape, Box):
+        return ("box", tuple(float(v) for v in shape.size))
+    if isinstance(shape, Sphere):
+        return ("sphere", float(shape.radius))
+    if isinstance(shape, Cylinder):
+        return ("cylinder", float(shape.radius), float(shape.length))
+    vertices = load_mesh_vertices(shape.path) * np.asarray(shape.scale)
+    return ("points", np.ascontiguousarray(vertices, dtype=float))
+
+
+@functools.lru_cache(maxsize=512)
+def object_spheres(shape: Shape) -> tuple[SphereTree, SphereSet]:
+    """:func:`shape_spheres` of a scene object (one the robot holds), kept on disk across
+    processes like the robot's (:func:`load_or_build_spheres`): each process that plans (the
+    planning process, every stage worker) would otherwise build them at its first scene with
+    the object held, inside its planning time (the demo bottle, a mesh: 0.19 s)."""
+    if isinstance(shape, Sphere):  # (one sphere: nothing to build)
+        return shape_spheres(shape)
+    return load_or_build_spheres([shape_input(shape)])[0]
+
+
+def load_or_build_spheres(
+    inputs: list[GeometryInput], folder: Path | None = None
+) -> tuple[tuple[SphereTree, SphereSet], ...]:
+    """:func:`build_robot_spheres` of ``inputs``, read from ``folder`` (by default
+    :func:`~tamp.core.collision.sphere_model.sphere_cache_path`) when built before from the same
+    inputs by the same code, else built and stored there. A cache that cannot be read or written
+    (damaged, a read-only folder) is rebuilt or skipped with a debug message, never an error."""
     key = sphere_cache_key(inputs, sphere_sources())
     file = (folder if folder is not None else sphere_cache_path()) / f"{key[:32]}.npz"
     try:

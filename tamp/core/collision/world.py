@@ -43,9 +43,9 @@ from tamp.core.collision.geometry import (
     exact_of_geometry,
     exact_of_shape,
     mesh_planes,
+    object_spheres,
     pack_exact_shapes,
     robot_spheres,
-    shape_spheres,
 )
 from tamp.core.robot_model import RobotModel
 from tamp.core.scene import Scene
@@ -289,7 +289,7 @@ def _collect_bodies(robot: RobotModel, scene: Scene) -> _Bodies:
                 a.name, joint, frame_id, pin.SE3(X_JO[:3, :3], X_JO[:3, 3]), to_coal(a.shape)
             )
         )
-        tree, inner = shape_spheres(a.shape)
+        tree, inner = object_spheres(a.shape)
         bodies.names.append(a.name)
         bodies.joints.append(joint)
         bodies.spheres.append(body_spheres(tree, inner, X_JO))

@@ -1,6 +1,6 @@
-"""The robot's sphere models on disk: read back equal to a fresh computation, keyed by their
-inputs and code, rebuilt from a damaged file, and never an error when the folder cannot be
-written."""
+"""The sphere models of the robot and of held objects on disk: read back equal to a fresh
+computation, keyed by their inputs and code, rebuilt from a damaged file, and never an error
+when the folder cannot be written."""
 
 from __future__ import annotations
 
@@ -133,3 +133,35 @@ def test_the_default_folder_follows_tamp_cache_dir(
     assert tmp_path / "spheres" == sphere_cache_path()
     monkeypatch.delenv("TAMP_CACHE_DIR")
     assert Path.home() / ".cache" / "tamp" / "spheres" == sphere_cache_path()
+
+
+@pytest.mark.parametrize("which", ["mesh", "box", "cylinder"])
+def test_a_held_objects_spheres_are_read_back_equal_to_its_shapes(
+    which: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """object_spheres (what the checker takes for an attached object) is shape_spheres, kept on
+    disk: the second build of the same shape reads the file (building is made to fail), and
+    every array equals shape_spheres' own."""
+    import trimesh
+
+    from tamp.core.shapes import Box, Cylinder, Mesh
+
+    if which == "mesh":
+        path = tmp_path / "capsule.stl"
+        trimesh.creation.capsule(height=0.06, radius=0.025).export(path)
+        shape = Mesh(str(path))
+    else:
+        shape = Box((0.05, 0.04, 0.12)) if which == "box" else Cylinder(0.035, 0.2)
+    cache = tmp_path / "spheres"
+    expected = (geometry.shape_spheres(shape),)
+    first = geometry.load_or_build_spheres([geometry.shape_input(shape)], cache)
+
+    def no_build(inputs):
+        raise AssertionError("built again instead of read from the cache")
+
+    monkeypatch.setattr(geometry, "build_robot_spheres", no_build)
+    second = geometry.load_or_build_spheres([geometry.shape_input(shape)], cache)
+
+    assert 1 == len(list(cache.glob("*.npz")))
+    _assert_equal_models(expected, first)
+    _assert_equal_models(expected, second)
