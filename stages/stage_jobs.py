@@ -27,6 +27,12 @@ solutions for any N: the costs and trajectories are identical. (Time limits are 
 as for any planner: a job whose budget runs out is cut where the clock says. With budgets that
 do not bind, the outcome does not depend on N.)
 
+A worker that gets no CPU time while the scheduler waits for its job (at idle priority, with
+every core busy with other programs: :data:`stages.worker_pool.PRIORITIES`) is noticed from
+its process's CPU time (:data:`STARVED_AFTER_S`, :data:`STARVED_SHARE`): the scheduler runs the
+job itself and the rest of the run as with one worker, and the next runs do not wait for the
+workers until one delivers a job again.
+
 A job that raises (in a worker, or here when the planning process runs it itself) and a worker
 that dies become a failed solver result: the stage records a failure with the reason,
 ``worker error: ...``; a dead worker is replaced. (With ``workers=1`` an exception reaches the
@@ -224,10 +230,11 @@ class JobStats:
 STARVATION_CHECK_S = 0.05
 #: ... and a worker that got less than :data:`STARVED_SHARE` of a core over a window of this
 #: long (s) counts as starved. A worker at idle priority (:data:`stages.worker_pool.PRIORITIES`)
-#: gets next to nothing while every core is busy with processes of normal priority (measured
-#: with two busy loops on the 2-core machine: under 1 %); one that computes a long job is not
-#: starved however long it takes. (The system counts CPU time in ticks of 10 ms: a window of
-#: 0.1 s sees a worker's share in steps of a tenth.)
+#: gets next to nothing while every core is busy with processes of normal priority (with two
+#: busy loops on the 2-core machine, a pick_pour_place benchmark with idle workers had not
+#: finished after 300 s before the scheduler watched for this); one that computes a long job
+#: is not starved however long it takes. (The system counts CPU time in ticks of 10 ms: a
+#: window of 0.1 s sees a worker's share in steps of a tenth.)
 STARVED_AFTER_S = 0.1
 STARVED_SHARE = 0.25
 
