@@ -242,21 +242,28 @@ STARVED_SHARE = 0.25
 class _StarvationWatch:
     """Whether the worker running job ``job_id`` is starved of CPU time while the scheduler
     waits for it (from ``t0``, perf_counter time): its process's CPU seconds against the wall
-    clock, measured over windows of :data:`STARVED_AFTER_S`."""
+    clock, over windows of :data:`STARVED_AFTER_S` from the first look (a wait shorter than
+    :data:`STARVATION_CHECK_S`, most of them, reads nothing)."""
 
     def __init__(self, pool: WorkerPool, job_id: int | None, t0: float) -> None:
         self.pool, self.job_id = pool, job_id
-        self.t0 = self.t_mark = t0
-        self.cpu_mark = None if job_id is None else pool.worker_cpu_s(job_id)
+        self.t0 = t0
+        self.t_mark = 0.0
+        self.cpu_mark: float | None = None
         self.share = 1.0
         self.waited = 0.0
 
     def starved(self) -> bool:
         now = perf_counter()
         self.waited = now - self.t0
-        if self.cpu_mark is None or now - self.t_mark < STARVED_AFTER_S:
+        if self.job_id is None:
             return False
-        cpu = self.pool.worker_cpu_s(self.job_id)  # type: ignore[arg-type]
+        if self.cpu_mark is None:  # the first look: the window starts here
+            self.cpu_mark, self.t_mark = self.pool.worker_cpu_s(self.job_id), now
+            return False
+        if now - self.t_mark < STARVED_AFTER_S:
+            return False
+        cpu = self.pool.worker_cpu_s(self.job_id)
         if cpu is None:
             return False
         self.share = (cpu - self.cpu_mark) / (now - self.t_mark)
