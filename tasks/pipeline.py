@@ -820,8 +820,8 @@ def _add_actions(
 def _held_object_spheres(spec: TaskSpec) -> None:
     """The sphere models of the movable objects, which the collision checker needs once the
     robot holds one (:func:`tamp.core.collision.geometry.object_spheres`, kept on disk): built
-    or read here, before the clock, not at the first scene with the object held (a mesh takes
-    0.1-0.2 s to build, in the planning process and again in every stage worker; the workers
+    or read here, before the clock, not at the first scene with the object held (the demo
+    bottle's took 0.19 s, in the planning process and again in every stage worker; the workers
     then read what this wrote)."""
     from tamp.core.collision.geometry import object_spheres
 
