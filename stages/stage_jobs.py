@@ -289,12 +289,10 @@ class StageJobs:
         self._peeked: dict[tuple[Any, ...], _Captured | None] = {}
         #: set when a worker got no CPU time while the scheduler waited for it (every core
         #: busy with other programs, the workers at idle priority): from then on, this run
-        #: submits nothing more and runs every job it needs here
+        #: submits nothing more and runs every job it needs here. ``pool.starved`` stays set
+        #: for the next runs, which submit jobs but do not wait for them (a job still running
+        #: is run here too) until a worker delivers one: then the workers get CPU time again.
         self.starved = False
-        #: after a run that found its workers starved (``pool.starved``), the next ones submit
-        #: jobs but do not wait for them (a job still running is run here too), until a worker
-        #: delivers a job of theirs: then the workers get CPU time again
-        self.probation = pool.starved
 
     # ------------------------------------------------------------------ the stage's call
     def result(self, stage: Any, key: bytes, job: MotionJob, robot: Any, scene: Any) -> Any:
@@ -304,28 +302,9 @@ class StageJobs:
         if self.peeking:
             raise _Captured(key, job, scene)
         if key not in self._done:
-            if key not in self._inflight_keys or self.starved or self.probation:
+            waits = key in self._inflight_keys and not (self.starved or self.pool.starved)
+            if not (waits and self._wait_for(key)):
                 return self._run_here(key, job, robot, scene)
-            self.prefetch()
-            t0 = perf_counter()
-            watch = _StarvationWatch(self.pool, self._job_id(key), t0)
-            while key not in self._done:
-                self._collect(timeout=STARVATION_CHECK_S)
-                if key in self._done:
-                    break
-                self.prefetch()
-                if watch.starved():
-                    self.stats.wait_s += perf_counter() - t0
-                    self.starved = self.pool.starved = True
-                    self.stats.starved += 1
-                    logger.info(
-                        "a stage worker got %.0f %% of a core in %.2f s of waiting for it: the "
-                        "rest of this run is planned in this process",
-                        100 * watch.share,
-                        watch.waited,
-                    )
-                    return self._run_here(key, job, robot, scene)
-            self.stats.wait_s += perf_counter() - t0
         else:
             self.prefetch()
         outcome = self._done.pop(key)
@@ -334,6 +313,32 @@ class StageJobs:
         if outcome.error is not None:
             return self._failed(job, outcome.error)
         return outcome.result
+
+    def _wait_for(self, key: bytes) -> bool:
+        """Wait for the outcome of ``key``'s job, running in a worker (giving idle workers
+        jobs meanwhile); False when the worker is starved of CPU time (see :attr:`starved`)."""
+        self.prefetch()
+        t0 = perf_counter()
+        watch = _StarvationWatch(self.pool, self._job_id(key), t0)
+        try:
+            while key not in self._done:
+                self._collect(timeout=STARVATION_CHECK_S)
+                if key in self._done:
+                    break
+                self.prefetch()
+                if watch.starved():
+                    self.starved = self.pool.starved = True
+                    self.stats.starved += 1
+                    logger.info(
+                        "a stage worker got %.0f %% of a core in %.2f s of waiting for it: the "
+                        "rest of this run is planned in this process",
+                        100 * watch.share,
+                        watch.waited,
+                    )
+                    return False
+            return True
+        finally:
+            self.stats.wait_s += perf_counter() - t0
 
     def _run_here(self, key: bytes, job: MotionJob, robot: Any, scene: Any) -> Any:
         """Run ``job`` in the planning process (while the workers compute what comes after
@@ -384,8 +389,7 @@ class StageJobs:
 
     def _collect(self, timeout: float | None = None) -> None:
         for outcome in self.pool.wait(timeout):
-            if self.probation:  # a worker delivered (this run's job or not): it gets CPU again
-                self.probation = self.pool.starved = False
+            self.pool.starved = False  # a worker delivered (this run's job or not): CPU again
             key = self._inflight.pop(outcome.job_id, None)
             if key is None:
                 continue  # a job of an earlier run

@@ -82,13 +82,11 @@ PRIORITIES = ("auto", "idle", "normal")
 DEFAULT_PRIORITY = "auto"
 
 
-def resolve_priority(priority: str, size: int) -> str:
+def resolve_priority(priority: str, size: int, what: str = "a worker pool's priority") -> str:
     """``"idle"`` or ``"normal"`` for a pool of ``size`` workers (``"auto"`` resolved for this
-    machine: see :data:`PRIORITIES`)."""
+    machine: see :data:`PRIORITIES`); InputError naming ``what`` for another value."""
     if priority not in PRIORITIES:
-        raise InputError(
-            f"a worker pool's priority must be one of {', '.join(PRIORITIES)}, got {priority!r}"
-        )
+        raise InputError(f"{what} must be one of {', '.join(PRIORITIES)}, got {priority!r}")
     if priority != "auto":
         return priority
     return "idle" if size + 1 > (os.cpu_count() or 1) else "normal"
@@ -402,11 +400,7 @@ def configured_priority(size: int) -> str:
     the environment variable ``TAMP_WORKER_PRIORITY``, else :data:`DEFAULT_PRIORITY`,
     resolved for this machine."""
     priority = os.environ.get("TAMP_WORKER_PRIORITY") or DEFAULT_PRIORITY
-    if priority not in PRIORITIES:
-        raise InputError(
-            f"TAMP_WORKER_PRIORITY must be one of {', '.join(PRIORITIES)}, got {priority!r}"
-        )
-    return resolve_priority(priority, size)
+    return resolve_priority(priority, size, "TAMP_WORKER_PRIORITY")
 
 
 def worker_pool(size: int, priority: str | None = None) -> WorkerPool:

@@ -221,8 +221,6 @@ def object_spheres(shape: Shape) -> tuple[SphereTree, SphereSet]:
     processes like the robot's (:func:`load_or_build_spheres`): each process that plans (the
     planning process, every stage worker) would otherwise build them at its first scene with
     the object held, inside its planning time (the demo bottle, a cylinder: 0.19 s)."""
-    if isinstance(shape, Sphere):  # (one sphere: nothing to build)
-        return shape_spheres(shape)
     return load_or_build_spheres([shape_input(shape)])[0]
 
 
