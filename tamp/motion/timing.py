@@ -229,14 +229,19 @@ def _grid_size(path: np.ndarray) -> int:
 
 def _stopping_duration(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> float:
     """The duration (s) of :func:`trapezoidal_trajectory` of ``path``, without sampling it."""
+    # (every segment's path speed and acceleration limits at once: the same quotients and
+    # minima as segment by segment, and the same sum, in order)
+    delta = np.abs(np.diff(path, axis=0))
+    moving = delta > 0
+    with np.errstate(divide="ignore"):
+        V_all = np.where(moving, vmax / delta, np.inf).min(axis=1)
+        A_all = np.where(moving, amax / delta, np.inf).min(axis=1)
     total = 0.0
-    for delta in np.diff(path, axis=0):
-        moving = np.abs(delta) > 0
-        if not moving.any():
-            continue
-        V = float(np.min(vmax[moving] / np.abs(delta[moving])))
-        A = float(np.min(amax[moving] / np.abs(delta[moving])))
-        total += 2.0 * math.sqrt(1.0 / A) if V * V / A >= 1.0 else 1.0 / V + V / A
+    for V, A, any_moving in zip(
+        V_all.tolist(), A_all.tolist(), moving.any(axis=1).tolist(), strict=True
+    ):
+        if any_moving:
+            total += 2.0 * math.sqrt(1.0 / A) if V * V / A >= 1.0 else 1.0 / V + V / A
     return total
 
 
@@ -321,20 +326,23 @@ def _sample_stretched(trajectory, duration: float, c: float, dt: float) -> tuple
     return t, q, qd, qdd
 
 
-def _required_stretch(
+def _stretched_samples(
     trajectory, duration: float, vmax: np.ndarray, amax: np.ndarray, dt: float
-) -> float:
-    """Smallest time-stretch factor that puts velocities and accelerations within the limits,
-    checked analytically at ``dt / 4`` and at the ``dt`` samples themselves (the values the
-    trajectory records: the path acceleration jumps at toppra's grid points, and a sample can
-    fall on the higher side of a jump that the finer points missed), and by finite differences
-    of the samples."""
+) -> tuple[float, tuple[np.ndarray, ...]]:
+    """The smallest time-stretch factor ``c`` that puts velocities and accelerations within
+    the limits, and the samples every ``dt`` of the trajectory slowed down by it
+    (:func:`_sample_stretched`: times, q, q̇, q̈; the last set the search checked, so that
+    they are not computed twice). Checked analytically at ``dt / 4`` and at the ``dt``
+    samples themselves (the values the trajectory records: the path acceleration jumps at
+    toppra's grid points, and a sample can fall on the higher side of a jump that the finer
+    points missed), and by finite differences of the samples."""
     fine = np.linspace(0.0, duration, max(2, math.ceil(4 * duration / dt)) + 1)
     v = np.abs(np.asarray(trajectory(fine, 1))) / vmax
     a = np.abs(np.asarray(trajectory(fine, 2))) / amax
     c = max(1.0, float(v.max()), math.sqrt(float(a.max())))
     for _ in range(5):
-        t, q, qd, qdd = _sample_stretched(trajectory, duration, c, dt)
+        samples = _sample_stretched(trajectory, duration, c, dt)
+        t, q, qd, qdd = samples
         ratio = max(float((np.abs(qd) / vmax).max()), math.sqrt(float((np.abs(qdd) / amax).max())))
         if len(t) >= 3:
             h = np.diff(t)
@@ -346,9 +354,9 @@ def _required_stretch(
                 math.sqrt(float((np.abs(af) / amax).max())),
             )
         if ratio <= 1.0:
-            break
+            return c, samples
         c *= ratio * (1 + 1e-9)
-    return c
+    return c, _sample_stretched(trajectory, duration, c, dt)
 
 
 def _fits(path: np.ndarray, checker: Any, deadline: float, *, refine: int = 1) -> bool:
@@ -472,8 +480,7 @@ def time_parameterize(
                         f"waypoint ({stopping:.3g} s); used trapezoidal segments"
                     )
                     break
-            c = _required_stretch(trajectory, duration, vmax, amax, dt)
-            t, q, qd, qdd = _sample_stretched(trajectory, duration, c, dt)
+            c, (t, q, qd, qdd) = _stretched_samples(trajectory, duration, vmax, amax, dt)
             q[0], q[-1] = P[0], P[-1]
             qd[0] = qd[-1] = 0.0
             traj = JointTrajectory(t, q, qd, qdd, names)

@@ -208,7 +208,6 @@ class CollisionChecker:
         self._model = robot.model
         self._data = robot.model.createData()
         self._pair_names = list(world.pair_names)
-        self.geometry_model = world.geometry_model
         self._coal: tuple[Any, Any] | None = None  # (made at the first exact check)
         # the kernels' arrays, by the short names the calls below use
         self._F, self._I = world.filter_floats, world.filter_ints
@@ -229,6 +228,12 @@ class CollisionChecker:
         self._upper_ok = robot.upper + LIMIT_TOLERANCE
         self._lower_list = self._lower_ok.tolist()
         self._upper_list = self._upper_ok.tolist()
+
+    @property
+    def geometry_model(self) -> Any:
+        """Pinocchio's ``GeometryModel`` of the world (:attr:`CollisionWorld.geometry_model`,
+        made at its first use), for the exact (coal) checks. Not to be modified."""
+        return self.world.geometry_model
 
     @property
     def geometry_data(self) -> Any:
@@ -761,7 +766,11 @@ def _bisection_order(index: np.ndarray) -> np.ndarray:
 
 
 _CACHE: OrderedDict[tuple, CollisionChecker] = OrderedDict()
-_CACHE_SIZE = 64
+#: the scenes whose checkers :func:`checker_for` keeps (the last used; about 0.3 MB each, 0.7
+#: MB once an exact check has made coal's data: at most about 180 MB): a task that changes its
+#: scene at every step meets many (hanoi3 planned 222 a run, and with 64 kept built 28 of them
+#: twice)
+_CACHE_SIZE = 256
 _CACHE_LOCK = threading.Lock()
 
 

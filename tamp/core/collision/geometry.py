@@ -18,8 +18,10 @@ import functools
 import hashlib
 import logging
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -43,6 +45,7 @@ __all__ = [
     "GeometryInput",
     "body_spheres",
     "build_robot_spheres",
+    "exact_block",
     "exact_of_geometry",
     "exact_of_shape",
     "load_or_build_robot_spheres",
@@ -321,52 +324,58 @@ def exact_of_geometry(geometry, X_JG: np.ndarray) -> ExactShape:
     return ExactShape(gjk.POLYTOPE, vertices, X_JG, edges=edges)
 
 
-def pack_exact_shapes(
-    bodies: list[ExactShape], obstacles: list[ExactShape], enabled: bool
-) -> tuple[np.ndarray, np.ndarray]:
-    def block(shapes: list[ExactShape]) -> dict:
-        offsets = [0]
-        for shape in shapes:
-            offsets.append(offsets[-1] + len(shape.vertices))
-        vertices = (
-            np.concatenate([shape.vertices for shape in shapes]) if shapes else np.zeros((0, 3))
-        )
-        poses = np.array(
-            [
-                np.concatenate([shape.pose[:3, :3].reshape(-1), shape.pose[:3, 3]])
-                for shape in shapes
-            ]
-        ).reshape(-1, 12)
-        params = np.array([[shape.radius, shape.half, *shape.half3] for shape in shapes]).reshape(
-            -1, 5
-        )
-        kinds = np.array([shape.kind for shape in shapes], dtype=np.int64)
-        # the polytopes' edge graphs, as CSR over the concatenated vertices: each vertex's
-        # neighbours in the order of the edges (a stable sort of both directions of every edge,
-        # interleaved, by their first vertex; in numpy, as a Python loop over the Panda's hull
-        # edges this took 15 of a checker build's 23 ms)
-        ends = [
-            shape.edges.reshape(-1, 2) + first
-            for shape, first in zip(shapes, offsets, strict=False)
-        ]
-        edges = np.concatenate(ends).astype(np.int64) if ends else np.zeros((0, 2), np.int64)
-        src = edges.reshape(-1)  # i0, j0, i1, j1, ...
-        dst = edges[:, ::-1].reshape(-1)  # j0, i0, j1, i1, ...
-        order = np.argsort(src, kind="stable")
-        adj = np.ascontiguousarray(dst[order], dtype=np.int64)
-        counts = np.bincount(src, minlength=offsets[-1])[: offsets[-1]]
-        adj_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        return {
-            "kind": kinds,
-            "vert": offsets,
-            "verts": vertices,
-            "pose": poses,
-            "param": params,
-            "adj_start": adj_start,
-            "adj": adj,
-        }
+def exact_block(shapes: list[ExactShape] | tuple[ExactShape, ...]) -> dict[str, Any]:
+    """The compiled GJK's arrays of ``shapes`` (one side of :func:`pack_exact_shapes`: the
+    bodies' or the obstacles'): kinds, vertex offsets, vertices, poses, parameters and the
+    polytopes' edge graphs as CSR. Read-only use: a world's robot side is made once and
+    shared (:func:`tamp.core.collision.world.compile_world`)."""
+    offsets = [0]
+    for shape in shapes:
+        offsets.append(offsets[-1] + len(shape.vertices))
+    vertices = np.concatenate([shape.vertices for shape in shapes]) if shapes else np.zeros((0, 3))
+    poses = np.array(
+        [np.concatenate([shape.pose[:3, :3].reshape(-1), shape.pose[:3, 3]]) for shape in shapes]
+    ).reshape(-1, 12)
+    params = np.array([[shape.radius, shape.half, *shape.half3] for shape in shapes]).reshape(-1, 5)
+    kinds = np.array([shape.kind for shape in shapes], dtype=np.int64)
+    # the polytopes' edge graphs, as CSR over the concatenated vertices: each vertex's
+    # neighbours in the order of the edges (a stable sort of both directions of every edge,
+    # interleaved, by their first vertex; in numpy, as a Python loop over the Panda's hull
+    # edges this took 15 of a checker build's 23 ms)
+    ends = [
+        shape.edges.reshape(-1, 2) + first for shape, first in zip(shapes, offsets, strict=False)
+    ]
+    edges = np.concatenate(ends).astype(np.int64) if ends else np.zeros((0, 2), np.int64)
+    src = edges.reshape(-1)  # i0, j0, i1, j1, ...
+    dst = edges[:, ::-1].reshape(-1)  # j0, i0, j1, i1, ...
+    order = np.argsort(src, kind="stable")
+    adj = np.ascontiguousarray(dst[order], dtype=np.int64)
+    counts = np.bincount(src, minlength=offsets[-1])[: offsets[-1]]
+    adj_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    return {
+        "kind": kinds,
+        "vert": offsets,
+        "verts": vertices,
+        "pose": poses,
+        "param": params,
+        "adj_start": adj_start,
+        "adj": adj,
+    }
 
-    b, o = block(bodies), block(obstacles)
+
+def pack_exact_shapes(
+    bodies: list[ExactShape],
+    obstacles: list[ExactShape],
+    enabled: bool,
+    *,
+    body_block: Mapping[str, Any] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The exact shapes of ``bodies`` and ``obstacles`` packed for the compiled GJK
+    (:func:`tamp.core.collision.kernels.pack_exact`); ``enabled`` False marks them unused
+    (states the spheres cannot decide then go to coal). ``body_block``: the bodies'
+    :func:`exact_block`, when the caller keeps it."""
+    b = exact_block(bodies) if body_block is None else body_block
+    o = exact_block(obstacles)
     floats, ints = kernels.pack_exact(
         {
             "b_gkind": b["kind"],

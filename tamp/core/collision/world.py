@@ -9,12 +9,16 @@ steps:
 3. :func:`_select_pairs` -- the pairs to check: body-body (not rigidly joined, not disabled by
    the robot's config, not touch links, not allowed by the scene), then body-obstacle;
 4. :func:`_geometry_model` -- pinocchio's geometry model of the same bodies, obstacles and pairs
-   (for coal: the exact checks, distances, colliding pairs by name);
+   (for coal: the exact checks, distances, colliding pairs by name), made at its first use;
 5. :func:`_pack_filter` -- the sphere filter's arrays (:mod:`tamp.core.collision.kernels`'
    data layout), packed into one float and one int array;
 6. :func:`~tamp.core.collision.geometry.pack_exact_shapes` -- the exact shapes for the compiled
    GJK;
 7. :func:`lever_arms` -- how far each body moves per unit of each joint.
+
+The bodies' part of steps 2, 5, 6 and 7 depends only on the robot and the attached objects:
+it is made once per set of attached objects (:func:`_body_part`) and shared by the worlds of
+every scene that holds them.
 
 The world is what the compiled planners (:mod:`tamp.motion.rrt_connect`,
 :mod:`tamp.motion.compiled_shortcut`) take: its packed arrays go straight to the kernels, which
@@ -27,7 +31,10 @@ Frames and units: sphere rows are (x, y, z, r) in each body's joint frame, obsta
 
 from __future__ import annotations
 
+import functools
+import threading
 import weakref
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -40,6 +47,7 @@ from tamp.core.collision.geometry import (
     BodySpheres,
     ExactShape,
     body_spheres,
+    exact_block,
     exact_of_geometry,
     exact_of_shape,
     mesh_planes,
@@ -100,9 +108,6 @@ class CollisionWorld:
     pair_b: np.ndarray
     #: (P,) int64: :data:`PAIR_WORLD` or :data:`PAIR_SELF`
     pair_kind: np.ndarray
-    #: pinocchio's ``GeometryModel`` of the bodies, the obstacles and the pairs (in that order),
-    #: for coal; a checker makes its own ``GeometryData`` of it. Not to be modified.
-    geometry_model: Any
     #: the sphere filter's packed model (:func:`tamp.core.collision.kernels.pack`): floats, ints
     filter_floats: np.ndarray
     filter_ints: np.ndarray
@@ -118,6 +123,19 @@ class CollisionWorld:
     extent_limits: np.ndarray
     #: the indices (in ``q``) of the prismatic joints
     prismatic: np.ndarray
+    #: what :attr:`geometry_model` is made of: the bodies' pinocchio geometry objects and the
+    #: pairs (a, b, kind)
+    _geometry_inputs: tuple[tuple[Any, ...], tuple[list[int], list[int], list[int]]]
+
+    @functools.cached_property
+    def geometry_model(self) -> Any:
+        """Pinocchio's ``GeometryModel`` of the bodies, the obstacles and the pairs (in that
+        order), for coal; a checker makes its own ``GeometryData`` of it. Not to be modified.
+        Made at the first use: a world whose states the spheres and the compiled GJK decide
+        never needs it (it had been a fifth of a checker build, and a task that changes its
+        scene at every step builds a checker per scene)."""
+        objects, pairs = self._geometry_inputs
+        return _geometry_model(self.scene, objects, pairs, self.n_bodies)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -173,23 +191,20 @@ def compile_world(
     to an unknown link, or a robot geometry the checker does not support."""
     scene = scene if scene is not None else Scene()
     _check_names(robot, scene)
-    bodies = _collect_bodies(robot, scene)
+    part = _body_part(robot, scene)
+    bodies = part.bodies
     obstacle_names = tuple(scene.objects)
-    pairs = _select_pairs(robot, scene, bodies, obstacle_names)
-    n_bodies = len(bodies.names)
+    pairs = _select_pairs(scene, part, obstacle_names)
     pair_names = tuple(
         (bodies.names[a], bodies.names[b] if kind == PAIR_SELF else obstacle_names[b])
         for a, b, kind in zip(*pairs, strict=True)
     )
-    filter_floats, filter_ints = _pack_filter(robot, bodies, scene, pairs)
+    filter_floats, filter_ints = _pack_filter(robot, part.sphere_arrays, scene, pairs)
     obstacle_exact = [exact_of_shape(o.shape, o.X_WO) for o in scene.objects.values()]
-    exact_floats, exact_ints = pack_exact_shapes(bodies.exact, obstacle_exact, use_gjk)
-    j_kind = robot.kernel_arrays[3]
-    prismatic = np.flatnonzero(j_kind == 1)
-    extents = np.zeros(robot.nq)
-    extents[prismatic] = np.maximum(np.abs(robot.lower[prismatic]), np.abs(robot.upper[prismatic]))
-    extent_limits = np.full(robot.nq, np.inf)
-    extent_limits[prismatic] = extents[prismatic] + 1e-12
+    exact_floats, exact_ints = pack_exact_shapes(
+        bodies.exact, obstacle_exact, use_gjk, body_block=part.exact_block
+    )
+    extents, extent_limits, prismatic = part.extents, part.extent_limits, part.prismatic
     return CollisionWorld(
         robot=robot,
         scene=scene,
@@ -203,15 +218,15 @@ def compile_world(
         pair_a=_frozen(pairs[0], np.int64),
         pair_b=_frozen(pairs[1], np.int64),
         pair_kind=_frozen(pairs[2], np.int64),
-        geometry_model=_geometry_model(robot, scene, bodies, pairs, n_bodies),
         filter_floats=_frozen(filter_floats),
         filter_ints=_frozen(filter_ints),
         exact_floats=_frozen(exact_floats),
         exact_ints=_frozen(exact_ints),
-        levers=lever_arms(robot, bodies.joints, bodies.spheres, extents),
-        extents=_frozen(extents),
-        extent_limits=_frozen(extent_limits),
-        prismatic=_frozen(prismatic, np.int64),
+        levers=part.levers,
+        extents=extents,
+        extent_limits=extent_limits,
+        prismatic=prismatic,
+        _geometry_inputs=(tuple(bodies.objects), pairs),
     )
 
 
@@ -298,15 +313,82 @@ def _collect_bodies(robot: RobotModel, scene: Scene) -> _Bodies:
     return bodies
 
 
-def _select_pairs(
-    robot: RobotModel, scene: Scene, bodies: _Bodies, obstacle_names: tuple[str, ...]
-) -> tuple[list[int], list[int], list[int]]:
-    """``(a, b, kind)`` of every checked pair: body-body pairs first, then body-obstacle."""
+@dataclass(frozen=True, eq=False)
+class _BodyPart:
+    """What a world takes from its robot and attached objects alone, the same for every scene
+    with those attachments: the bodies, the pairs among them, their sphere filter arrays
+    (:func:`_sphere_arrays`), their exact shapes' block
+    (:func:`~tamp.core.collision.geometry.exact_block`), the prismatic extents the lever arms
+    assume and the lever arms. Shared, read-only."""
+
+    bodies: _Bodies
+    #: the body-body pairs checked unless a scene allows them (:func:`_self_pairs`)
+    self_pairs: tuple[tuple[int, int], ...]
+    sphere_arrays: Mapping[str, np.ndarray]
+    exact_block: Mapping[str, Any]
+    extents: np.ndarray
+    extent_limits: np.ndarray
+    prismatic: np.ndarray
+    levers: np.ndarray
+
+
+#: per robot model, the body parts of the sets of attached objects met last (a task that
+#: changes its scene at every step compiles a world per scene, but holds fewer sets of objects:
+#: hanoi3 planned 222 scenes a run with 62 sets, a disk in one of its grasps or nothing; the
+#: robot's and the held objects' rows, lever arms and exact shapes had been about half of each
+#: build)
+_BODY_PARTS: weakref.WeakKeyDictionary[Any, OrderedDict[tuple, _BodyPart]] = (
+    weakref.WeakKeyDictionary()
+)
+_BODY_PARTS_SIZE = 128
+_BODY_PARTS_LOCK = threading.Lock()
+
+
+def _body_part(robot: RobotModel, scene: Scene) -> _BodyPart:
+    """The :class:`_BodyPart` of ``robot`` holding ``scene``'s attached objects (cached by the
+    attachments' collision keys, in the scene's order, which is the bodies' order)."""
+    key = tuple(a.key() for a in scene.attached.values())
+    with _BODY_PARTS_LOCK:
+        parts = _BODY_PARTS.get(robot)
+        if parts is None:
+            parts = _BODY_PARTS[robot] = OrderedDict()
+        part = parts.get(key)
+        if part is not None:
+            parts.move_to_end(key)
+            return part
+    bodies = _collect_bodies(robot, scene)
+    j_kind = robot.kernel_arrays[3]
+    prismatic = np.flatnonzero(j_kind == 1)
+    extents = np.zeros(robot.nq)
+    extents[prismatic] = np.maximum(np.abs(robot.lower[prismatic]), np.abs(robot.upper[prismatic]))
+    extent_limits = np.full(robot.nq, np.inf)
+    extent_limits[prismatic] = extents[prismatic] + 1e-12
+    arrays = {k: _frozen(v) for k, v in _sphere_arrays(bodies).items()}
+    block = exact_block(bodies.exact)
+    part = _BodyPart(
+        bodies=bodies,
+        self_pairs=_self_pairs(robot, scene, bodies),
+        sphere_arrays=MappingProxyType(arrays),
+        exact_block=MappingProxyType(block),
+        extents=_frozen(extents),
+        extent_limits=_frozen(extent_limits),
+        prismatic=_frozen(prismatic, np.int64),
+        levers=lever_arms(robot, bodies.joints, bodies.spheres, extents),
+    )
+    with _BODY_PARTS_LOCK:
+        parts[key] = part
+        while len(parts) > _BODY_PARTS_SIZE:
+            parts.popitem(last=False)
+    return part
+
+
+def _self_pairs(robot: RobotModel, scene: Scene, bodies: _Bodies) -> tuple[tuple[int, int], ...]:
+    """The body-body pairs ``(i, k)``, ``i < k``, that are checked unless the scene allows
+    them: not rigidly joined, not disabled by the robot's config, not an attached object and
+    one of its touch links (all fixed by the robot and the attached objects)."""
     names, joints, n_robot = bodies.names, bodies.joints, bodies.n_robot
     disabled = robot.disabled_pairs
-    pair_a: list[int] = []
-    pair_b: list[int] = []
-    pair_kind: list[int] = []
+    out = []
     for i in range(len(names)):
         for k in range(i + 1, len(names)):
             if joints[i] == joints[k]:
@@ -316,14 +398,31 @@ def _select_pairs(
                 continue
             if k >= n_robot and i < n_robot and a_name in scene.attached[b_name].touch_links:
                 continue
-            if scene.is_allowed(a_name, b_name):
-                continue
-            pair_a.append(i)
-            pair_b.append(k)
-            pair_kind.append(PAIR_SELF)
-    for i in range(len(names)):
+            out.append((i, k))
+    return tuple(out)
+
+
+def _select_pairs(
+    scene: Scene, part: _BodyPart, obstacle_names: tuple[str, ...]
+) -> tuple[list[int], list[int], list[int]]:
+    """``(a, b, kind)`` of every checked pair: the body-body pairs of ``part`` the scene does
+    not allow first, then body-obstacle. (Only names that take part in an allowed pair are
+    looked up.)"""
+    names = part.bodies.names
+    involved = {name for pair in scene.allowed for name in pair}
+    pair_a: list[int] = []
+    pair_b: list[int] = []
+    pair_kind: list[int] = []
+    for i, k in part.self_pairs:
+        if names[i] in involved and names[k] in involved and scene.is_allowed(names[i], names[k]):
+            continue
+        pair_a.append(i)
+        pair_b.append(k)
+        pair_kind.append(PAIR_SELF)
+    for i, name in enumerate(names):
+        some = name in involved
         for o, o_name in enumerate(obstacle_names):
-            if scene.is_allowed(names[i], o_name):
+            if some and o_name in involved and scene.is_allowed(name, o_name):
                 continue
             pair_a.append(i)
             pair_b.append(o)
@@ -332,17 +431,17 @@ def _select_pairs(
 
 
 def _geometry_model(
-    robot: RobotModel,
     scene: Scene,
-    bodies: _Bodies,
+    objects: tuple[Any, ...],
     pairs: tuple[list[int], list[int], list[int]],
     n_bodies: int,
 ) -> Any:
-    """Pinocchio's ``GeometryModel`` of the bodies, then the obstacles, and the pairs."""
+    """Pinocchio's ``GeometryModel`` of the bodies' geometry ``objects``, then ``scene``'s
+    obstacles, and the pairs."""
     import pinocchio as pin
 
     gm = pin.GeometryModel()
-    for obj in bodies.objects:
+    for obj in objects:
         gm.addGeometryObject(obj)
     for o in scene.objects.values():
         X = o.X_WO
@@ -443,11 +542,12 @@ def _obstacle_arrays(scene: Scene) -> dict[str, np.ndarray]:
 
 def _pack_filter(
     robot: RobotModel,
-    bodies: _Bodies,
+    sphere_arrays: Mapping[str, np.ndarray],
     scene: Scene,
     pairs: tuple[list[int], list[int], list[int]],
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The sphere filter's packed model (:func:`tamp.core.collision.kernels.pack`)."""
+    """The sphere filter's packed model (:func:`tamp.core.collision.kernels.pack`) of the
+    bodies' ``sphere_arrays`` (:func:`_sphere_arrays`), ``scene``'s obstacles and ``pairs``."""
     j_parent, j_place, j_axis, j_kind = robot.kernel_arrays
     return kernels.pack(
         {
@@ -455,7 +555,7 @@ def _pack_filter(
             "j_place": j_place,
             "j_axis": j_axis,
             "j_kind": j_kind,
-            **_sphere_arrays(bodies),
+            **sphere_arrays,
             **_obstacle_arrays(scene),
             "p_a": np.array(pairs[0], dtype=np.int64),
             "p_b": np.array(pairs[1], dtype=np.int64),

@@ -16,7 +16,7 @@ from tamp.core.collision import (
     kernels,
 )
 from tamp.core.robot_model import RobotModel
-from tamp.core.scene import Scene, WorldObject
+from tamp.core.scene import AttachedObject, Scene, WorldObject
 from tamp.core.shapes import Box
 from tamp.core.transforms import make_pose
 from tamp.errors import InputError
@@ -114,3 +114,70 @@ def test_motion_codes_are_named() -> None:
     }
 
     assert len(codes) == 7
+
+
+def _held(name: str, x: float) -> AttachedObject:
+    """A box held in the Panda's hand, ``x`` m along the hand's x axis."""
+    box = WorldObject(
+        name, Box((0.04, 0.04, 0.1)), make_pose((0.5, 0.0, 0.3)), movable=True, mass=0.2
+    )
+    return AttachedObject(
+        box, "panda_hand", make_pose((x, 0.0, 0.1)), ("panda_leftfinger", "panda_rightfinger")
+    )
+
+
+def test_worlds_of_scenes_that_hold_the_same_objects_share_the_bodies_part(
+    panda: RobotModel, scene: Scene
+) -> None:
+    """A world compiled with the bodies' part of an earlier scene (the same attached objects,
+    other obstacles) has every array and name of a world compiled from nothing; scenes that
+    hold other objects, or the same object in another grasp, get parts of their own."""
+    from tamp.core.collision import world as world_module
+
+    obstacles = list(scene.objects.values())
+    moved = WorldObject("crate", Box((0.2, 0.2, 0.2)), make_pose((0.3, 0.4, 0.1)))
+    scenes = [
+        Scene(obstacles, [_held("block", 0.0)]),
+        Scene([*obstacles, moved], [_held("block", 0.0)]),  # same hold, another obstacle
+        Scene(obstacles, [_held("block", 0.02)]),  # another grasp
+        Scene(obstacles, [_held("block", 0.0), _held("lid", 0.05)]),
+        scene,
+    ]
+    cached = [compile_world(panda, s) for s in scenes]
+    fresh = []
+    for s in scenes:
+        world_module._BODY_PARTS.clear()
+        fresh.append(compile_world(panda, s))
+
+    for a, b in zip(cached, fresh, strict=True):
+        for field in dataclasses.fields(a):
+            x, y = getattr(a, field.name), getattr(b, field.name)
+            if isinstance(x, np.ndarray):
+                np.testing.assert_array_equal(x, y, err_msg=field.name)
+            elif field.name not in ("robot", "scene", "_geometry_inputs", "body_spheres"):
+                assert x == y, field.name
+    assert cached[0].levers is cached[1].levers  # one part for the same hold
+    assert cached[0].levers is not cached[2].levers  # another grasp, another part
+    assert cached[0].n_bodies + 1 == cached[3].n_bodies
+
+
+def test_the_geometry_model_is_made_at_its_first_use(panda: RobotModel, scene: Scene) -> None:
+    """Compiling a world and building its checker make no pinocchio geometry model; the first
+    exact check makes it, with every body and obstacle and every checked pair, and it agrees
+    with the compiled check."""
+    held = Scene(list(scene.objects.values()), [_held("block", 0.0)])
+    checker = CollisionChecker(panda, held)
+    world = checker.world
+
+    assert "geometry_model" not in vars(world)
+    rng = np.random.default_rng(3)
+    Q = np.array([panda.sample_q(rng) for _ in range(60)])
+    exact = [checker.is_valid_exact(q) for q in Q]
+    model = world.geometry_model
+
+    assert model is checker.geometry_model is world.geometry_model
+    assert len(world.body_names) + len(world.obstacle_names) == len(model.geometryObjects)
+    assert world.n_pairs == len(model.collisionPairs)
+    assert [g.name for g in model.geometryObjects][-2:] == list(world.obstacle_names)
+    np.testing.assert_array_equal(np.array(exact), checker.is_valid_batch(Q))
+    assert 0 < sum(exact) < len(exact)  # both verdicts met

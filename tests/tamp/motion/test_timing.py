@@ -238,7 +238,7 @@ def _package_duration(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> f
     import toppra.algorithm
     import toppra.constraint
 
-    from tamp.motion.timing import _arc, _grid_size, _required_stretch
+    from tamp.motion.timing import _arc, _grid_size, _stretched_samples
 
     ss = _arc(path)
     spline = toppra.SplineInterpolator(ss, path, bc_type="clamped")
@@ -252,7 +252,7 @@ def _package_duration(path: np.ndarray, vmax: np.ndarray, amax: np.ndarray) -> f
     )
     trajectory = instance.compute_trajectory(0.0, 0.0)
     duration = float(trajectory.path_interval[1])
-    return duration * _required_stretch(trajectory, duration, vmax, amax, 0.01)
+    return duration * _stretched_samples(trajectory, duration, vmax, amax, 0.01)[0]
 
 
 def test_the_compiled_analysis_matches_the_toppra_package(panda) -> None:
