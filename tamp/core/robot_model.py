@@ -513,8 +513,8 @@ class RobotModel:
         copy."""
         if not self._mimic_list:
             return q
+        copied = False
         if q.ndim == 1:  # the common case, a few scalars: a loop beats fancy indexing (~3 us)
-            copied = False
             for i, k, m, b in self._mimic_list:
                 value = m * q[k] + b
                 if q[i] != value:
@@ -522,11 +522,14 @@ class RobotModel:
                         q, copied = q.copy(), True
                     q[i] = value
             return q
-        values = q[..., self._mimic_src] * self._mimic_mul + self._mimic_off
-        if np.array_equal(q[..., self._mimic_idx], values):
-            return q
-        q = q.copy()
-        q[..., self._mimic_idx] = values
+        # a batch, column by column as above (fancy indexing and array_equal took 21 us for
+        # two rows, this 5)
+        for i, k, m, b in self._mimic_list:
+            values = q[..., k] * m + b
+            if not (q[..., i] == values).all():
+                if not copied:
+                    q, copied = q.copy(), True
+                q[..., i] = values
         return q
 
     def check_q(self, q: Sequence[float] | np.ndarray, what: str = "joint vector") -> np.ndarray:

@@ -112,10 +112,12 @@ class GroupSpace:
 
     def valid_full_rows(self, Q: np.ndarray) -> np.ndarray:
         """:meth:`is_valid` of every row of ``Q`` (M, nq), full joint vectors already validated
-        (finite, the base's values outside the group), in one batched check: (M,) bool."""
+        (finite, the base's values outside the group; a contiguous float array), in one batched
+        check (with the mimic joints set, as every validity check has them): (M,) bool."""
         X = Q[:, self.indices]
         inside = ~((X < self.lower).any(axis=1) | (X > self.upper).any(axis=1))
-        return inside & self.checker.is_valid_batch(Q)
+        checker = self.checker
+        return inside & checker.is_valid_batch_unchecked(checker.robot.apply_mimic(Q))
 
     def motion_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Is the straight motion from ``xa`` (assumed free) to ``xb`` free?"""
@@ -137,8 +139,11 @@ class GroupSpace:
         full = np.empty((len(path), len(self.base)))
         full[:] = self.base
         full[:, self.indices] = path
+        # (each row's bytes once: the key of edge k is edge_key(full[k], full[k + 1]))
+        rows = [row.tobytes() for row in full]
         for k in np.flatnonzero(flags).tolist():
-            self.proven.add(edge_key(full[k], full[k + 1]))
+            a, b = rows[k], rows[k + 1]
+            self.proven.add(a + b if a <= b else b + a)
 
     def certified_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Whether the motion from ``xa`` to ``xb`` is free continuously: a lookup in

@@ -270,7 +270,11 @@ def planning_indices(robot, group: str) -> np.ndarray:
     return kept
 
 
-def _goal_vectors(problem: PlanningProblem, robot, indices: np.ndarray, start: np.ndarray):
+def _goal_vectors(
+    problem: PlanningProblem, group: str, robot, indices: np.ndarray, start: np.ndarray
+) -> list[np.ndarray]:
+    """``problem``'s goals as validated full joint vectors (the joints outside ``group``, whose
+    ``indices`` these are, from ``start``)."""
     goals = []
     in_group = np.zeros(robot.nq, dtype=bool)
     in_group[indices] = True
@@ -297,7 +301,7 @@ def _goal_vectors(problem: PlanningProblem, robot, indices: np.ndarray, start: n
             if moved:
                 raise InputError(
                     f"goal {k} changes joint(s) {', '.join(moved)}, which are not in group "
-                    f"{problem.group!r}; the group cannot reach it"
+                    f"{group!r}; the group cannot reach it"
                 )
         goals.append(q)
     if not goals:
@@ -367,11 +371,11 @@ def _plan(problem: PlanningProblem) -> PlanResult:
         raise InputError(f"seed must be an integer >= 0, got {problem.seed!r}")
     if problem.mode not in ("first", "anytime"):
         raise InputError(f"mode must be 'first' or 'anytime', got {problem.mode!r}")
-    if problem.group is None:
-        problem = dataclasses.replace(problem, group=robot.default_group)
-    indices = planning_indices(robot, problem.group)
+    # (a name, not a copy of the problem: dataclasses.replace took 20-35 us of a plan)
+    group = robot.default_group if problem.group is None else problem.group
+    indices = planning_indices(robot, group)
     start = robot.check_q(problem.start, "start")
-    goals = _goal_vectors(problem, robot, indices, start)
+    goals = _goal_vectors(problem, group, robot, indices, start)
     metric = make_metric(problem.metric, len(indices), problem.weights)
     space = GroupSpace(
         checker=checker,

@@ -410,9 +410,12 @@ def solve(
     lower = np.asarray(space.lower, dtype=float)
     upper = np.asarray(space.upper, dtype=float)
     span = upper - lower
-    ends = np.stack(x_goals)
-    # (a coordinate the metric does not weigh takes noise across its whole span)
-    sigma = np.where(weights > 0, LINE_SIGMA_FRACTION * extent / np.maximum(weights, 1e-12), span)
+    if share > 0.0:
+        ends = np.stack(x_goals)
+        # (a coordinate the metric does not weigh takes noise across its whole span)
+        sigma = np.where(
+            weights > 0, LINE_SIGMA_FRACTION * extent / np.maximum(weights, 1e-12), span
+        )
 
     goal_order = nearest_first(metric, x_start, x_goals)
     line_margin = checker.motion_margin(True)

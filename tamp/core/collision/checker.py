@@ -358,7 +358,13 @@ class CollisionChecker:
         of collision. Rows outside the limits are not collision-checked; ``limits=False`` tests
         the geometry alone. Why row i is invalid: :meth:`limit_violation` of ``Q[i]``, else
         :meth:`first_colliding_pair`."""
-        Q = self.robot.check_batch(Q)
+        return self.is_valid_batch_unchecked(self.robot.check_batch(Q), limits=limits)
+
+    def is_valid_batch_unchecked(self, Q: np.ndarray, *, limits: bool = True) -> np.ndarray:
+        """:meth:`is_valid_batch` without input validation, for rows already validated (each by
+        ``robot.check_q`` or all by ``robot.check_batch``: a contiguous (N, nq) float array,
+        finite, mimic joints set). Planning's check of its start and goals (the validation
+        took a third of this call's 60 us)."""
         if not limits:
             return self._valid_rows(Q, stop_at_collision=False)
         inside = ((Q >= self._lower_ok) & (Q <= self._upper_ok)).all(axis=1)
