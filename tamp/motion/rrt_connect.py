@@ -24,7 +24,8 @@ motion checks and the states they checked: the median plan checked 136 states (b
 percentile of its time model (5 us a motion, 2.5 us a state) from 42 ms to 6 ms.
 
 The option ``line_share`` draws a share of the samples around the straight lines from the start
-to the goals (off by default, :data:`LINE_SHARE`). On MotionBenchMaker's cage (the goal reaches
+to the goals, once ``line_after`` samples were drawn uniformly (by default 40 % after 896
+samples: :data:`LINE_SHARE`, :data:`LINE_AFTER`). On MotionBenchMaker's cage (the goal reaches
 through a window between two bars into a walled box) uniform samples left the goal tree
 trapped: in CPU time (100 problems, medians) cage planned in 6.3-6.8 ms and 9.1-9.8 ms with its
 shortening, the other six sets in 1.1-1.8 and 2.3-4.1, and it was the number of checks, not
@@ -84,7 +85,7 @@ __all__ = ["OPTIONS", "solve"]
 log = logging.getLogger(__name__)
 
 #: the options the planner takes
-OPTIONS = frozenset({"range", "dynamic_domain", "line_share"})
+OPTIONS = frozenset({"range", "dynamic_domain", "line_share", "line_after"})
 
 #: default range as a fraction of the space's extent (the largest distance in it). Measured on
 #: the three MotionBenchMaker sets (100 problems each, planning time without simplification),
@@ -119,12 +120,25 @@ _DOMAIN_MIN = 1.0 / 3.0
 #: 460-564 against 508-565, table_pick 412, 412, 418 against 400, table_under_pick 594, 648,
 #: 642 against 552; at 0.4 every set's median shortened path is shorter (cage 6.908 to 5.160
 #: rad, box 4.426 to 3.995, bookshelf_thin 4.471 to 4.420), at 0.3 bookshelf_thin's was
-#: longer (4.480). Not on by default: table_under_pick's line runs through the table, and at
-#: 0.4 its median planning time went from 1.41-1.55 to 1.86-2.09 ms (and the bookshelves' from
-#: 1.3 to 1.7-1.8 ms in the bench's wall clock), which takes the sets that plan in under 2 ms
-#: over it or to its edge while cage stays above it (3.9-4.2 ms): ``line_share=0.4`` is the
-#: option for problems whose goal sits in a trap.
-LINE_SHARE = 0.0
+#: longer (4.480). Not from the first sample: table_under_pick's line runs through the table,
+#: and at 0.4 from the start its median planning time went from 1.41-1.55 to 1.86-2.09 ms (and
+#: the bookshelves' from 1.3 to 1.7-1.8 ms in the bench's wall clock), which takes the sets that
+#: plan in under 2 ms over it or to its edge. Hence the share starts only after
+#: :data:`LINE_AFTER` uniform samples, which the median plan of every set but cage never reaches.
+LINE_SHARE = 0.4
+#: default number of samples drawn uniformly before the line's share starts (from the first batch
+#: drawn after them: batches of 128, 256, 512, 512, ... samples, so 896 is the fourth batch on;
+#: 0: from the first sample). Median samples per plan on the seven MotionBenchMaker sets: cage
+#: 3128, the others 86-468. Measured (100 problems each, states checked per plan with its
+#: shortening, median and mean; the median shortened path, rad), uniform against a share of 0.4
+#: after 896 samples: cage 2081 and 2583 against 1546 and 1979 (6.908 against 5.382 rad; its
+#: median planning time in the plan's statistics 6.4-6.8 against 4.0-4.2 ms), the others the
+#: same within 1-4 % (box 720 against 726, table_under_pick 552 against 556, table_pick 400
+#: against 401, bookshelf_small 565 against 542, bookshelf_tall 508 against 503,
+#: bookshelf_thin 531 against 534), every median path as short or shorter. After 384 samples
+#: table_under_pick checked 634 (15 % more), after 1408 cage 1685; from the first sample cage
+#: 1310 but table_under_pick 642; a share of 0.6 after 896, cage 1444.
+LINE_AFTER = 896
 #: the noise around the line, as a fraction of the space's extent (0.5 rad for the Panda);
 #: at a share of 0.3 (measured with the line's samples drawn through a wrapped generator), 0.3
 #: and 1.0 rad checked 1348 and 1494 states on cage against 1378 at 0.5 rad
@@ -347,7 +361,9 @@ def solve(
     extension from it fails; default 22 % of the space's extent; 0 turns the domains off, so
     every sample is taken) and ``line_share`` (the share of the samples drawn around the
     straight lines from the start to the goals, default :data:`LINE_SHARE`; 0 draws them all
-    uniformly). ``mode`` does not matter (RRT-Connect stops at its first path).
+    uniformly) and ``line_after`` (how many samples are drawn uniformly before that share
+    starts, default :data:`LINE_AFTER`; 0 from the first). ``mode`` does not matter
+    (RRT-Connect stops at its first path).
     ``direct=True`` first tries the straight lines to the goals, nearest first, checked
     continuously (a line that passes is the path, certified). The result's ``proven`` flags
     say which edges a check proved free continuously."""
@@ -360,7 +376,8 @@ def solve(
                 return line
         log.debug("no compiled exact geometry for every pair: OMPL's RRT-Connect plans instead")
         # (the domains and the line's samples are this planner's own: OMPL's has neither)
-        theirs = {k: v for k, v in options.items() if k not in ("dynamic_domain", "line_share")}
+        ours = ("dynamic_domain", "line_share", "line_after")
+        theirs = {k: v for k, v in options.items() if k not in ours}
         return ompl_adapter.solve(
             space, x_start, x_goals, name="ompl_rrt_connect", time_limit=time_limit, seed=seed,
             rng=rng, options=theirs, mode=mode,
@@ -376,6 +393,17 @@ def solve(
             f"planner {name!r} option line_share must be a number in [0, 1], got {share!r}"
         )
     share = float(share)
+    line_after = options.get("line_after", LINE_AFTER)
+    if not (
+        isinstance(line_after, int | float)
+        and not isinstance(line_after, bool)
+        and math.isfinite(line_after)
+        and line_after >= 0
+    ):
+        raise InputError(
+            f"planner {name!r} option line_after must be a number of samples >= 0, "
+            f"got {line_after!r}"
+        )
     step = float(step)
     domain = options.get("dynamic_domain", DOMAIN_FRACTION * extent)
     if domain != 0 and not positive_number(domain):
@@ -439,10 +467,11 @@ def solve(
     # checks: batches start at 128, where 32 took three or four calls for a median plan; the
     # generator's stream is the same whatever the batches, so is the path)
     batch = 128
+    drawn = 0  # samples drawn so far
     solved = False
     while not solved:
         samples = lower + span * rng.random((batch, dim))  # (rng.uniform: 8x slower here)
-        if share > 0.0:
+        if share > 0.0 and drawn >= line_after:
             near_line = rng.random(batch) < share
             m = int(np.count_nonzero(near_line))
             if m:
@@ -451,6 +480,7 @@ def solve(
                 noise = sigma * rng.standard_normal((m, dim))
                 points = x_start + along * (goal - x_start) + noise
                 samples[near_line] = np.clip(points, lower, upper)
+        drawn += batch
         k = 0
         while k < batch:
             code, k = run(samples, k)

@@ -206,10 +206,12 @@ def test_bad_line_share_is_refused(blocked) -> None:
 
 
 def test_the_line_share_changes_the_samples_and_the_paths_stay_free(helpers, blocked) -> None:
-    """With no samples around the straight line (share 0, the default) and with 40 % of them
-    there, the planner plans around the block and its raw edges pass coal every 5 mm; the
-    share is used (the same seed gives another raw path), and the same seed and share give the
-    same path."""
+    """With no samples around the straight line (share 0) and with 40 % of them there from the
+    first sample, the planner plans around the block and its raw edges pass coal every 5 mm;
+    the share is used (the same seed gives another raw path), and the same seed and options
+    give the same path. ``line_after`` holds the share back for that many uniform samples: past
+    every sample the plan draws, the path is the uniform one; the default is the share of
+    :data:`LINE_SHARE` after :data:`LINE_AFTER` samples."""
     checker, start, goal = blocked
 
     def raw(options: dict) -> np.ndarray:
@@ -224,9 +226,24 @@ def test_the_line_share_changes_the_samples_and_the_paths_stay_free(helpers, blo
         return result.path
 
     uniform = raw({"line_share": 0.0})
-    line = raw({"line_share": 0.4})
+    line = raw({"line_share": 0.4, "line_after": 0})
 
     assert not (uniform.shape == line.shape and np.allclose(uniform, line))
-    assert np.array_equal(line, raw({"line_share": 0.4}))
-    assert np.array_equal(uniform, raw({}))  # (the default draws every sample uniformly)
-    assert rrt_connect.LINE_SHARE == 0.0
+    assert np.array_equal(line, raw({"line_share": 0.4, "line_after": 0}))
+    assert np.array_equal(uniform, raw({"line_share": 0.4, "line_after": 1e9}))
+    default = raw({"line_share": rrt_connect.LINE_SHARE, "line_after": rrt_connect.LINE_AFTER})
+    assert np.array_equal(default, raw({}))
+    assert rrt_connect.LINE_SHARE == 0.4 and rrt_connect.LINE_AFTER == 896
+
+
+def test_bad_line_after_is_refused(blocked) -> None:
+    """A number of uniform samples before the line's share that is not a finite number >= 0 is
+    an input error naming the option."""
+    checker, start, goal = blocked
+    for bad in (-1, float("inf"), float("nan"), "soon", True):
+        with pytest.raises(InputError, match="line_after"):
+            plan(
+                PlanningProblem(
+                    checker, start, [goal], options={"line_after": bad}, direct_connection=False
+                )
+            )
