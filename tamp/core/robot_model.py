@@ -212,18 +212,10 @@ class RobotModel:
             i, k = self._index[name], self._index[mimic.joint]
             velocity[i] = velocity[k] * abs(mimic.multiplier)
             acceleration[i] = acceleration[k] * abs(mimic.multiplier)
-        # q[_mimic_idx] = _mimic_mul * q[_mimic_src] + _mimic_off (leaders are never mimics)
-        self._mimic_idx = np.array([self._index[n] for n in self.mimics], dtype=np.intp)
-        self._mimic_src = np.array(
-            [self._index[m.joint] for m in self.mimics.values()], dtype=np.intp
-        )
-        self._mimic_mul = np.array([m.multiplier for m in self.mimics.values()], dtype=float)
-        self._mimic_off = np.array([m.offset for m in self.mimics.values()], dtype=float)
+        # (i, k, m, b): q[i] = m * q[k] + b for every mimic joint i (leaders are never mimics)
         self._mimic_list = [
-            (int(i), int(k), float(m), float(b))
-            for i, k, m, b in zip(
-                self._mimic_idx, self._mimic_src, self._mimic_mul, self._mimic_off, strict=True
-            )
+            (self._index[name], self._index[m.joint], float(m.multiplier), float(m.offset))
+            for name, m in self.mimics.items()
         ]
         self.lower = lower
         self.upper = upper

@@ -42,7 +42,11 @@ def positive_number(value: object) -> bool:
 
 def edge_key(qa: np.ndarray, qb: np.ndarray) -> bytes:
     """A key of the motion between full joint vectors ``qa`` and ``qb``, either way round."""
-    a, b = qa.tobytes(), qb.tobytes()
+    return _bytes_key(qa.tobytes(), qb.tobytes())
+
+
+def _bytes_key(a: bytes, b: bytes) -> bytes:
+    """:func:`edge_key` of the vectors whose bytes are ``a`` and ``b``."""
     return a + b if a <= b else b + a
 
 
@@ -139,11 +143,9 @@ class GroupSpace:
         full = np.empty((len(path), len(self.base)))
         full[:] = self.base
         full[:, self.indices] = path
-        # (each row's bytes once: the key of edge k is edge_key(full[k], full[k + 1]))
-        rows = [row.tobytes() for row in full]
+        rows = [row.tobytes() for row in full]  # (each row's bytes once)
         for k in np.flatnonzero(flags).tolist():
-            a, b = rows[k], rows[k + 1]
-            self.proven.add(a + b if a <= b else b + a)
+            self.proven.add(_bytes_key(rows[k], rows[k + 1]))
 
     def certified_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Whether the motion from ``xa`` to ``xb`` is free continuously: a lookup in

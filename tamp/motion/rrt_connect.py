@@ -394,12 +394,7 @@ def solve(
         )
     share = float(share)
     line_after = options.get("line_after", LINE_AFTER)
-    if not (
-        isinstance(line_after, int | float)
-        and not isinstance(line_after, bool)
-        and math.isfinite(line_after)
-        and line_after >= 0
-    ):
+    if line_after != 0 and not positive_number(line_after):
         raise InputError(
             f"planner {name!r} option line_after must be a number of samples >= 0, "
             f"got {line_after!r}"
