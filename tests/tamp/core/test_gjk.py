@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tamp.core.collision.geometry import mesh_hull
-from tamp.core.collision.gjk_kernels import BOX, CYLINDER, POLYTOPE, gjk_lower_bound
+from tamp.core.collision.gjk_kernels import BOX, CYLINDER, POLYTOPE, TOLERANCE, gjk_lower_bound
 from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.transforms import rotation_from_quat_wxyz
 
@@ -46,7 +46,8 @@ def _coal_polytope(vertices: np.ndarray):
 @pytest.mark.parametrize("other", ["polytope", "box", "cylinder", "sphere", "capsule"])
 def test_lower_bound_matches_coal(hulls, other: str) -> None:
     """Over 600 random placements of a Panda link hull against another shape, the bound is
-    within 1e-8 m of coal's distance when apart and at most 0 when they intersect."""
+    never above coal's distance, within the search's TOLERANCE (1 um) of it when apart and at
+    most 0 when they intersect."""
     # a stable seed (str hashes change from one process to the next)
     rng = np.random.default_rng(zlib.crc32(other.encode()))
     empty = np.zeros(0, dtype=np.int64)
@@ -91,4 +92,4 @@ def test_lower_bound_matches_coal(hulls, other: str) -> None:
             touching += 1
             assert lower <= 1e-12
     assert apart > 100 and touching > 50
-    assert worst < 1e-8
+    assert worst < TOLERANCE + 1e-9
