@@ -309,8 +309,10 @@ def gjk_lower_bound(
             lower = vw / norm_v
             if lower >= enough:
                 return lower
-        if vv - vw <= 1e-12 * vv or norm_v - vw / norm_v <= TOLERANCE:
-            return lower  # w is (nearly) no closer than v: converged
+        # converged: |v| - w.v/|v|, how far the bound can still rise, is within TOLERANCE
+        # (this implies the former 1e-12 of |v| for any |v| up to a million metres)
+        if vv - vw <= TOLERANCE * norm_v:
+            return lower
         # w already in the simplex: no progress possible
         for i in range(n):
             dx, dy, dz = W[i, 0] - wx, W[i, 1] - wy, W[i, 2] - wz
