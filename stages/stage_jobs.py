@@ -80,7 +80,7 @@ class MotionInputs:
         return cls(
             group,
             np.ascontiguousarray(state.q, dtype=float).tobytes(),
-            repr(state.scene.collision_signature()).encode(),
+            state.scene.collision_signature_bytes(),
             _value_bytes((goal, options)),
         )
 
@@ -91,18 +91,36 @@ def _value_bytes(value: Any) -> bytes:
     bytes, tuples and lists item by item, numbers and strings by ``repr``. (Pickled bytes
     name the module, so moving a class would change every job's seed.) Anything else is
     pickled."""
-    if is_dataclass(value) and not isinstance(value, type):
-        parts = [type(value).__name__.encode()]
-        parts += [_value_bytes(getattr(value, f.name)) for f in fields(value)]
+    kind = type(value)
+    if kind in _PLAIN or value is None:
+        return repr(value).encode()
+    if kind is tuple or kind is list:
+        return b"T(" + b",".join([_value_bytes(v) for v in value]) + b")"
+    if kind is np.ndarray:
+        array = np.ascontiguousarray(value)
+        return b"A" + f"{array.dtype.str}{array.shape}".encode() + array.tobytes()
+    names = _FIELDS.get(kind)
+    if names is None and is_dataclass(value) and not isinstance(value, type):
+        names = _FIELDS[kind] = (kind.__name__, tuple(f.name for f in fields(value)))
+    if names is not None:
+        parts = [names[0].encode()]
+        parts += [_value_bytes(getattr(value, name)) for name in names[1]]
         return b"D(" + b",".join(parts) + b")"
+    # (subclasses of the kinds above: the same bytes as their base kind)
     if isinstance(value, np.ndarray):
         array = np.ascontiguousarray(value)
         return b"A" + f"{array.dtype.str}{array.shape}".encode() + array.tobytes()
     if isinstance(value, tuple | list):
         return b"T(" + b",".join(_value_bytes(v) for v in value) + b")"
-    if value is None or isinstance(value, bool | int | float | str):
+    if isinstance(value, bool | int | float | str):
         return repr(value).encode()
     return pickle.dumps(value, protocol=5)
+
+
+#: the exact types :func:`_value_bytes` writes by ``repr`` (a subclass goes the long way)
+_PLAIN = frozenset((bool, int, float, str))
+#: per dataclass: its name and its fields' names, in order
+_FIELDS: dict[type, tuple[str, tuple[str, ...]]] = {}
 
 
 def job_identity(task_seed: int, stage_id: int, inputs: MotionInputs) -> tuple[bytes, int]:

@@ -36,7 +36,7 @@ from stages.solvers import (
 from tamp.core.kinematics import frame_pose
 from tamp.core.robot_model import RobotModel
 from tamp.core.state import RobotState
-from tamp.core.transforms import rotation_about
+from tamp.core.transforms import rotations_about
 from tamp.errors import InputError
 
 __all__ = ["Pour", "pour_axis"]
@@ -186,19 +186,18 @@ class Pour(Propagator):
         tilt = float(p["tilt"])
         n = max(1, math.ceil(tilt / float(p["step"]) - 1e-9))
         X_WT0 = frame_pose(robot, state.q, tool)
-        poses = []
-        for k in range(1, n + 1):
-            R = rotation_about(axis.tolist(), tilt * k / n)
-            X = np.eye(4)
-            X[:3, :3] = R @ X_WT0[:3, :3]
-            X[:3, 3] = P + R @ (X_WT0[:3, 3] - P)
-            poses.append(X)
+        # the tool's poses along the arc: rotated by tilt k / n about the axis through P
+        R = rotations_about(axis, tilt * np.arange(1, n + 1) / n)  # (n, 3, 3)
+        poses = np.zeros((n, 4, 4))
+        poses[:, :3, :3] = R @ X_WT0[:3, :3]
+        poses[:, :3, 3] = P + R @ (X_WT0[:3, 3] - P)
+        poses[:, 3, 3] = 1.0
         markers = [
             point_marker(f"{self.name} pivot", P),
             arrow_marker(f"{self.name} axis", P - 0.05 * axis, P + 0.05 * axis),
         ]
         result = self.plan_motion(
-            self.solver, state, WaypointsGoal(np.stack(poses), tool), group=group, robot=robot
+            self.solver, state, WaypointsGoal(poses, tool), group=group, robot=robot
         )
         if not result:
             done = math.degrees(tilt * result.fraction)

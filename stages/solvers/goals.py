@@ -86,7 +86,12 @@ class WaypointsGoal:
     frame: str
 
     def __post_init__(self) -> None:
-        X = np.asarray(self.X_WF, dtype=float)
+        try:
+            X = np.asarray(self.X_WF, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"waypoints: expected (K, 4, 4) numbers, got {self.X_WF!r:.80}"
+            ) from None
         if X.ndim != 3 or X.shape[1:] != (4, 4) or len(X) == 0:
             raise InputError(f"waypoints: expected (K, 4, 4) poses, got shape {X.shape}")
         X = np.stack([as_pose(x, f"waypoint {k} of frame {self.frame!r}") for k, x in enumerate(X)])

@@ -243,7 +243,7 @@ class Scene:
     Build one with ``Scene()`` and the ``with_*`` methods, or :meth:`Scene.from_objects`.
     """
 
-    __slots__ = ("_allowed", "_attached", "_objects", "_signature")
+    __slots__ = ("_allowed", "_attached", "_objects", "_signature", "_signature_bytes")
 
     def __init__(
         self,
@@ -265,6 +265,7 @@ class Scene:
         self._attached: Mapping[str, AttachedObject] = MappingProxyType(att)
         self._allowed: frozenset[frozenset[str]] = frozenset(self._pair(*p) for p in allowed)
         self._signature: tuple | None = None
+        self._signature_bytes: bytes | None = None
 
     @staticmethod
     def _pair(a: str, b: str | None = None) -> frozenset[str]:
@@ -346,6 +347,13 @@ class Scene:
             )
         return self._signature
 
+    def collision_signature_bytes(self) -> bytes:
+        """:meth:`collision_signature` as bytes (its ``repr``; the same for equal signatures),
+        made once per scene: what keys a motion-planning job (stages.stage_jobs)."""
+        if self._signature_bytes is None:
+            self._signature_bytes = repr(self.collision_signature()).encode()
+        return self._signature_bytes
+
     def compatible_with(self, other: Scene) -> str | None:
         """None when ``other`` is the same scene for collision checking; otherwise what differs,
         naming the objects (for a connector's explanation of a dropped state pair)."""
@@ -389,6 +397,7 @@ class Scene:
         scene._attached = MappingProxyType(dict(self._attached if attached is None else attached))
         scene._allowed = self._allowed if allowed is None else allowed
         scene._signature = None
+        scene._signature_bytes = None
         return scene
 
     def with_object(self, obj: WorldObject) -> Scene:

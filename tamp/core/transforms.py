@@ -20,6 +20,8 @@ import numpy as np
 
 from tamp.errors import InputError
 
+_isfinite = math.isfinite
+
 __all__ = [
     "as_pose",
     "compose",
@@ -35,6 +37,7 @@ __all__ = [
     "rotation_from_quat_wxyz",
     "rotation_from_rpy",
     "rotation_to_rpy",
+    "rotations_about",
     "translation",
 ]
 
@@ -175,6 +178,30 @@ def rotation_about(axis: Sequence[float], angle: float) -> np.ndarray:
     )
 
 
+def rotations_about(axis: Sequence[float], angles: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(K, 3, 3) rotations by each of ``angles`` (K,) (rad) about one ``axis`` (any non-zero
+    length): :func:`rotation_about` for every angle at once."""
+    a = _vector(axis, 3, "axis")
+    unit, norm = _normalised(a)
+    if norm < 1e-12:
+        raise InputError("axis: a rotation axis must have non-zero length")
+    angles = np.asarray(angles, dtype=float).reshape(-1)
+    x, y, z = unit
+    c, s = np.cos(angles), np.sin(angles)
+    C = 1.0 - c
+    R = np.empty((len(angles), 3, 3))
+    R[:, 0, 0] = c + x * x * C
+    R[:, 0, 1] = x * y * C - z * s
+    R[:, 0, 2] = x * z * C + y * s
+    R[:, 1, 0] = y * x * C + z * s
+    R[:, 1, 1] = c + y * y * C
+    R[:, 1, 2] = y * z * C - x * s
+    R[:, 2, 0] = z * x * C - y * s
+    R[:, 2, 1] = z * y * C + x * s
+    R[:, 2, 2] = c + z * z * C
+    return R
+
+
 def make_pose(
     xyz: Sequence[float] = (0.0, 0.0, 0.0),
     quat_wxyz: Sequence[float] | None = None,
@@ -238,11 +265,25 @@ def as_pose(value: np.ndarray | Sequence[Sequence[float]], what: str = "pose") -
         raise InputError(f"{what}: expected a 4x4 array of numbers, got {value!r:.80}") from None
     if X.shape != (4, 4):
         raise InputError(f"{what}: expected a 4x4 pose, got shape {X.shape}")
-    if not np.isfinite(X).all():
+    # (on the 16 numbers as Python floats: a fifth of the time of the same tests in numpy,
+    # and poses are validated wherever one enters a goal)
+    r0, r1, r2, last = X.tolist()
+    if not all(map(_isfinite, r0 + r1 + r2 + last)):
         raise InputError(f"{what}: pose has non-finite entries")
-    R = X[:3, :3]
-    if np.abs(R @ R.T - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+    a, b, c, _ = r0
+    d, e, f, _ = r1
+    g, h, i, _ = r2
+    gram = (  # R R^T - I, entry by entry (symmetric: six of them)
+        a * a + b * b + c * c - 1.0,
+        d * d + e * e + f * f - 1.0,
+        g * g + h * h + i * i - 1.0,
+        a * d + b * e + c * f,
+        a * g + b * h + c * i,
+        d * g + e * h + f * i,
+    )
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if max(map(abs, gram)) > 1e-6 or det < 0:
         raise InputError(f"{what}: the rotation part is not a rotation matrix")
-    if np.abs(X[3] - np.array([0.0, 0.0, 0.0, 1.0])).max() > 1e-12:
+    if max(abs(last[0]), abs(last[1]), abs(last[2]), abs(last[3] - 1.0)) > 1e-12:
         raise InputError(f"{what}: the last row of a pose must be 0 0 0 1")
     return X

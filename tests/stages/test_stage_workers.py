@@ -17,6 +17,8 @@ import pytest
 from stages import Generator, Task
 from stages.builtin import Connect, FixedState, MoveTo, set_robot
 from stages.solvers import JointInterpolationPlanner
+from stages.solvers.goals import RelativeGoal
+from stages.stage_jobs import MotionInputs, _value_bytes, job_identity
 from stages.testing import FaultySolver
 from stages.worker_pool import scene_from_value, scene_to_value
 from tamp.core.robot_model import RobotModel, load_robot
@@ -87,6 +89,22 @@ def test_a_scene_travels_to_a_worker_as_values_exactly():
         assert np.array_equal(back.objects[name].X_WO, obj.X_WO)
         assert dict(back.objects[name].properties) == dict(obj.properties)
     assert back.allowed == scene.allowed
+
+
+def test_a_jobs_identity_is_pinned():
+    """A job's seed comes from the bytes of its inputs: the format is pinned, so that a change
+    of the code that writes them cannot silently change every plan's random draws."""
+    goal = (
+        RelativeGoal("panda_hand", direction=(0.0, 0.0, 1.0), distance=0.1, reference="world"),
+        (("min_fraction", None), ("scale", np.float64(0.5))),
+    )
+    written = _value_bytes(goal)
+    assert written == (
+        b"T(D(RelativeGoal,'panda_hand',T(0.0,0.0,1.0),0.1,None,'world'),"
+        b"T(T('min_fraction',None),T('scale',np.float64(0.5))))"
+    )
+    inputs = MotionInputs("arm", np.arange(7.0).tobytes(), b"scene", written)
+    assert job_identity(3, 5, inputs)[1] == 1317157732600916937
 
 
 @pytest.mark.parametrize("workers", [0, -1, True, 1.5, "2"])

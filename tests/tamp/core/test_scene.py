@@ -62,6 +62,17 @@ def test_signature_follows_what_matters_for_collisions() -> None:
     assert a.collision_signature() != a.allowing("bottle", "table").collision_signature()
 
 
+def test_signature_bytes_are_the_signatures_repr_made_once() -> None:
+    """Equal signatures give equal bytes; a changed scene gets its own; a scene makes them once."""
+    a, b = _scene(), _scene()
+    assert a.collision_signature_bytes() == repr(a.collision_signature()).encode()
+    assert a.collision_signature_bytes() == b.collision_signature_bytes()
+    assert a.collision_signature_bytes() is a.collision_signature_bytes()
+    moved = a.moved("bottle", make_pose((0, 0, 1)))
+    assert moved.collision_signature_bytes() == repr(moved.collision_signature()).encode()
+    assert moved.collision_signature_bytes() != a.collision_signature_bytes()
+
+
 def test_round_trip_through_json() -> None:
     """A scene survives to_dict -> JSON -> from_dict."""
     scene = _scene().with_object(WorldObject("ball", Sphere(0.03), make_pose((0, 0.4, 0.3))))

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tamp.core.transforms import (
+    as_pose,
     compose,
     invert,
     make_pose,
@@ -21,6 +22,7 @@ from tamp.core.transforms import (
     rotation_from_quat_wxyz,
     rotation_from_rpy,
     rotation_to_rpy,
+    rotations_about,
 )
 from tamp.errors import InputError
 
@@ -91,3 +93,55 @@ def test_a_huge_rotation_axis_is_normalised() -> None:
     assert np.allclose(rotation_about((1, 1, 0), 0.7), rotation_about((1e300, 1e300, 0), 0.7))
     with pytest.raises(InputError, match="non-zero length"):
         rotation_about((0, 0, 0), 0.7)
+
+
+@settings(max_examples=100, deadline=None)
+@given(points, st.lists(st.floats(-7, 7, allow_nan=False), min_size=1, max_size=8))
+def test_rotations_about_are_rotation_about_for_every_angle(axis, angles) -> None:
+    """The batched rotations are the single ones, angle by angle."""
+    if np.linalg.norm(axis) < 1e-3:
+        return
+    R = rotations_about(axis, angles)
+    assert R.shape == (len(angles), 3, 3)
+    for k, angle in enumerate(angles):
+        assert np.allclose(R[k], rotation_about(axis, angle), atol=1e-15)
+    with pytest.raises(InputError, match="non-zero length"):
+        rotations_about((0, 0, 0), angles)
+
+
+@settings(max_examples=100, deadline=None)
+@given(quats, points)
+def test_as_pose_takes_every_rigid_pose_and_copies_it(q, p) -> None:
+    X = make_pose(p, q)
+    Y = as_pose(X)
+    assert np.array_equal(X, Y) and Y is not X
+
+
+def _with(X: np.ndarray, index: tuple[int, int], value: float) -> np.ndarray:
+    Y = X.copy()
+    Y[index] = value
+    return Y
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (np.eye(3), "expected a 4x4 pose, got shape"),
+        ([["a"] * 4] * 4, "expected a 4x4 array of numbers"),
+        (_with(np.eye(4), (1, 3), math.nan), "non-finite"),
+        (_with(np.eye(4), (2, 2), math.inf), "non-finite"),
+        (np.diag([1.0, 1.0, -1.0, 1.0]), "not a rotation matrix"),  # a reflection
+        (_with(np.eye(4), (0, 1), 1e-5), "not a rotation matrix"),  # not orthonormal
+        (np.diag([1.0, 1.0, 1.0, 2.0]), "last row"),
+        (_with(np.eye(4), (3, 0), 1e-9), "last row"),
+    ],
+)
+def test_as_pose_refuses_what_is_no_rigid_pose_naming_it(value, message) -> None:
+    with pytest.raises(InputError, match=f"^goal: .*{message}"):
+        as_pose(value, "goal")
+
+
+def test_as_pose_keeps_its_tolerances() -> None:
+    """Rotation entries off by 1e-7 (float noise of composed poses) pass; 1e-5 does not."""
+    as_pose(_with(np.eye(4), (0, 1), 1e-7))
+    as_pose(_with(np.eye(4), (3, 0), 1e-13))
