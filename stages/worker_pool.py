@@ -314,15 +314,19 @@ class WorkerPool:
         worker = next((w for w in self._workers if w.job == job_id), None)
         if worker is None:
             return None
-        try:
-            with open(f"/proc/{worker.process.pid}/stat", "rb") as f:
-                stat = f.read()
-            # the fields after the command name (in parentheses, which may hold spaces):
-            # utime and stime are the 14th and 15th of the line, in clock ticks
-            fields = stat[stat.rindex(b")") + 2 :].split()
-            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-        except (OSError, ValueError, IndexError):
-            return None
+        return _process_cpu_s(worker.process.pid)
+
+    def process_cpu_s(self) -> float | None:
+        """The CPU seconds used so far by all the workers' processes (jobs, messages, and
+        what else a worker does: the figure to set against the jobs' own), in clock ticks
+        (10 ms on Linux); None where the system does not tell."""
+        total = 0.0
+        for w in self._workers:
+            cpu = _process_cpu_s(w.process.pid)
+            if cpu is None:
+                return None
+            total += cpu
+        return total
 
     def submit(self, job: MotionJob, scene: Scene) -> int:
         """Give ``job`` to an idle worker (there must be one: see :meth:`idle`); returns the
@@ -390,6 +394,20 @@ class WorkerPool:
         self._workers[self._workers.index(worker)] = fresh
         assert job_id is not None
         return JobOutcome(job_id, error=why)
+
+
+def _process_cpu_s(pid: int) -> float | None:
+    """CPU seconds (user and system) of process ``pid`` from Linux's ``/proc``; None where it
+    cannot be read."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            stat = f.read()
+        # the fields after the command name (in parentheses, which may hold spaces): utime
+        # and stime are the 14th and 15th of the line, in clock ticks
+        fields = stat[stat.rindex(b")") + 2 :].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 _POOLS: dict[tuple[int, str], WorkerPool] = {}

@@ -30,6 +30,12 @@ For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place`
   pipeline call (median) and ``ten_solutions_worker_cpu_s_workers_N`` the workers' CPU seconds
   on the run's jobs: on a machine that others load, the wall-clock figures say little, these
   say where the work went (the planning process's share is the part that stays serial);
+  ``ten_solutions_worker_process_cpu_s_workers_N`` (N > 1): the CPU seconds of the workers'
+  processes per run (the mean over the runs; from ``/proc``, in 10 ms ticks, None elsewhere):
+  the jobs and what a worker spends beside them. The planning process's CPU plus this, divided
+  by the machine's cores, is the least wall time a run can take: measured on the 2-core
+  machine it is within 5-10 % of the two-worker figure, so that run is bound by CPU time, and
+  only less CPU time in all makes it faster;
   ``workers_priority``: the workers' scheduling priority for each N > 1
   (:data:`stages.worker_pool.PRIORITIES`; ``TAMP_WORKER_PRIORITY`` chooses).
   Issue 20's target: pick_pour_place ``ten_solutions_s_workers_2`` <= 0.6 x
@@ -83,7 +89,7 @@ def planning_s(run: Any) -> float:
 
 def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, Any]:
     """The ten-solution run with each number of stage workers (see the module docstring)."""
-    from stages.worker_pool import configured_priority
+    from stages.worker_pool import configured_priority, worker_pool
     from tasks.pipeline import run_pipeline
 
     times: dict[int, list[float]] = {n: [] for n in workers}
@@ -91,13 +97,22 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
     worker_cpu: dict[int, list[float]] = {n: [] for n in workers}
     costs: dict[int, list[float]] = {}
     jobs: dict[str, Any] = {}
+    process_cpu: dict[int, float | None] = {n: 0.0 for n in workers if n > 1}
     for n in workers:  # setup: the pool of n started, its workers warm
         run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
     for _ in range(repeat):
         for n in workers:  # alternated: a load that changes hits every N alike
+            pool = worker_pool(n) if n > 1 else None
+            p0 = None if pool is None else pool.process_cpu_s()
             c0 = time.process_time()
             run = run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
             cpu[n].append(time.process_time() - c0)
+            if pool is not None:
+                p1 = pool.process_cpu_s()
+                before = process_cpu[n]
+                process_cpu[n] = (
+                    None if p0 is None or p1 is None or before is None else before + p1 - p0
+                )
             times[n].append(planning_s(run))
             costs[n] = list(run.result.costs)
             stats = run.result.jobs
@@ -110,6 +125,11 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
     for n in workers:
         out[f"ten_solutions_cpu_s_workers_{n}"] = statistics.median(cpu[n])
         out[f"ten_solutions_worker_cpu_s_workers_{n}"] = statistics.median(worker_cpu[n])
+        if n > 1:
+            total = process_cpu[n]
+            out[f"ten_solutions_worker_process_cpu_s_workers_{n}"] = (
+                None if total is None else total / repeat
+            )
     first = costs[workers[0]]
     out["workers_same_solutions"] = all(costs[n] == first for n in workers)
     out["workers_priority"] = {str(n): configured_priority(n) for n in workers if n > 1}

@@ -20,7 +20,7 @@ from stages.solvers import JointInterpolationPlanner
 from stages.solvers.goals import RelativeGoal
 from stages.stage_jobs import MotionInputs, _value_bytes, job_identity
 from stages.testing import FaultySolver
-from stages.worker_pool import scene_from_value, scene_to_value
+from stages.worker_pool import scene_from_value, scene_to_value, worker_pool
 from tamp.core.robot_model import RobotModel, load_robot
 from tamp.core.scene import Scene, WorldObject
 from tamp.core.shapes import Box, Cylinder
@@ -134,6 +134,9 @@ def test_two_workers_give_the_same_solution_as_one(panda):
     assert two.jobs is not None and (two.jobs.submitted, two.jobs.local) == (1, 0)
     assert two.costs == one.costs
     assert _positions(two) and _same(_positions(two), _positions(one))
+    # the workers' processes used at least the CPU time of the job (and of loading the robot)
+    pool_cpu = worker_pool(2).process_cpu_s()
+    assert pool_cpu is not None and pool_cpu >= two.jobs.worker_cpu_s > 0.0
 
 
 def test_an_error_in_a_worker_is_a_failure_of_the_stage_with_the_reason(panda):
