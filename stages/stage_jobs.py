@@ -92,13 +92,12 @@ def _value_bytes(value: Any) -> bytes:
     name the module, so moving a class would change every job's seed.) Anything else is
     pickled."""
     kind = type(value)
-    if kind in _PLAIN or value is None:
+    if kind in _PLAIN or value is None:  # (the common kinds first, by their exact type)
         return repr(value).encode()
     if kind is tuple or kind is list:
         return b"T(" + b",".join([_value_bytes(v) for v in value]) + b")"
     if kind is np.ndarray:
-        array = np.ascontiguousarray(value)
-        return b"A" + f"{array.dtype.str}{array.shape}".encode() + array.tobytes()
+        return _array_bytes(value)
     names = _FIELDS.get(kind)
     if names is None and is_dataclass(value) and not isinstance(value, type):
         names = _FIELDS[kind] = (kind.__name__, tuple(f.name for f in fields(value)))
@@ -106,15 +105,19 @@ def _value_bytes(value: Any) -> bytes:
         parts = [names[0].encode()]
         parts += [_value_bytes(getattr(value, name)) for name in names[1]]
         return b"D(" + b",".join(parts) + b")"
-    # (subclasses of the kinds above: the same bytes as their base kind)
+    # subclasses of those kinds (numpy's scalars are floats and ints): as their base kind
     if isinstance(value, np.ndarray):
-        array = np.ascontiguousarray(value)
-        return b"A" + f"{array.dtype.str}{array.shape}".encode() + array.tobytes()
+        return _array_bytes(value)
     if isinstance(value, tuple | list):
-        return b"T(" + b",".join(_value_bytes(v) for v in value) + b")"
+        return b"T(" + b",".join([_value_bytes(v) for v in value]) + b")"
     if isinstance(value, bool | int | float | str):
         return repr(value).encode()
     return pickle.dumps(value, protocol=5)
+
+
+def _array_bytes(value: np.ndarray) -> bytes:
+    array = np.ascontiguousarray(value)
+    return b"A" + f"{array.dtype.str}{array.shape}".encode() + array.tobytes()
 
 
 #: the exact types :func:`_value_bytes` writes by ``repr`` (a subclass goes the long way)
