@@ -97,7 +97,8 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
     worker_cpu: dict[int, list[float]] = {n: [] for n in workers}
     costs: dict[int, list[float]] = {}
     jobs: dict[str, Any] = {}
-    process_cpu: dict[int, float | None] = {n: 0.0 for n in workers if n > 1}
+    # the workers' process CPU per run (None where /proc cannot be read)
+    process_cpu: dict[int, list[float | None]] = {n: [] for n in workers if n > 1}
     for n in workers:  # setup: the pool of n started, its workers warm
         run_pipeline(spec, solutions=10, seed=0, plan_workers=n)
     for _ in range(repeat):
@@ -109,10 +110,7 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
             cpu[n].append(time.process_time() - c0)
             if pool is not None:
                 p1 = pool.process_cpu_s()
-                before = process_cpu[n]
-                process_cpu[n] = (
-                    None if p0 is None or p1 is None or before is None else before + p1 - p0
-                )
+                process_cpu[n].append(None if p0 is None or p1 is None else p1 - p0)
             times[n].append(planning_s(run))
             costs[n] = list(run.result.costs)
             stats = run.result.jobs
@@ -125,10 +123,10 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
     for n in workers:
         out[f"ten_solutions_cpu_s_workers_{n}"] = statistics.median(cpu[n])
         out[f"ten_solutions_worker_cpu_s_workers_{n}"] = statistics.median(worker_cpu[n])
-        if n > 1:
-            total = process_cpu[n]
+        if n > 1:  # (the mean: the figures come in 10 ms ticks)
+            runs = process_cpu[n]
             out[f"ten_solutions_worker_process_cpu_s_workers_{n}"] = (
-                None if total is None else total / repeat
+                None if None in runs else statistics.mean(runs)  # type: ignore[arg-type]
             )
     first = costs[workers[0]]
     out["workers_same_solutions"] = all(costs[n] == first for n in workers)
