@@ -104,7 +104,7 @@ def _free(
         qb[indices[i]] = xb[i]
     code, _, _ = kernels.motion_compiled(
         qa, qb, levers, resolution, True, model, exact, margin, found, queue, ivals, ctrl, tcur,
-        undecided, out, rates, work, clock, False,
+        undecided, out, rates, work, clock, False, 0.5,
     )  # fmt: skip
     counters[0] += 1
     counters[1] += ctrl[kernels.CTRL_CHECKED]

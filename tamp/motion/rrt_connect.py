@@ -222,7 +222,7 @@ def _run(
             while True:
                 code, _, steps = kernels.motion_compiled(
                     qa, qb, levers, resolution, True, model, exact, line_margin, found, queue,
-                    ivals, ctrl, tcur, undecided, out, rates, work, clock, False,
+                    ivals, ctrl, tcur, undecided, out, rates, work, clock, False, -1.0,
                 )  # fmt: skip
                 if code != kernels.MOTION_SCRATCH_SHORT:
                     break
@@ -279,6 +279,7 @@ def _run(
                         code, _, steps = kernels.motion_compiled(
                             qa, qb, levers, resolution, continuous, model, exact, margin, found,
                             queue, ivals, ctrl, tcur, undecided, out, rates, work, clock, True,
+                            1.0,
                         )  # fmt: skip
                         if code != kernels.MOTION_SCRATCH_SHORT:
                             break

@@ -30,7 +30,7 @@ def _check_all(Q0, Q1, levers, resolution, continuous, F, I, GF, GI, padding, en
             qb[j] = Q1[m, j]
         code, _, _ = kernels.motion_compiled(
             qa, qb, levers, resolution, continuous, model, exact, padding, found, queue, ivals,
-            ctrl, tcur, undecided, out, rates, work, clock, end_free,
+            ctrl, tcur, undecided, out, rates, work, clock, end_free, -1.0,
         )  # fmt: skip
         codes[m] = code
         states[m] = ctrl[kernels.CTRL_CHECKED]
