@@ -13,15 +13,23 @@ from .conftest import cluttered_scene
 
 
 @nb.njit
-def _check_all(Q0, Q1, levers, resolution, continuous, F, I, GF, GI, padding, end_free, codes,
-               states):  # fmt: skip
-    """motion_compiled on every motion ``Q0[m] -> Q1[m]`` with one scratch, as a planner holds
-    it; the code and the states checked of each into ``codes`` and ``states``."""
+def planner_scratch(F, I, GF, GI):
+    """What a compiled planner holds across its motion checks: the unpacked model and exact
+    shapes, the state scratch, the state clock and a motion scratch of 8192 grid states."""
     model = kernels.unpack_model(F, I)
     exact = kernels.unpack_exact(GF, GI)
     work = kernels.make_scratch(model)
     clock = np.zeros(1, dtype=np.int64)
-    found, queue, ivals, ctrl, tcur, undecided, out, rates = kernels.motion_work(model, 8192, 8192)
+    return model, exact, work, clock, kernels.motion_work(model, 8192, 8192)
+
+
+@nb.njit
+def _check_all(Q0, Q1, levers, resolution, continuous, F, I, GF, GI, padding, end_free, codes,
+               states):  # fmt: skip
+    """motion_compiled on every motion ``Q0[m] -> Q1[m]`` with one scratch, as a planner holds
+    it; the code and the states checked of each into ``codes`` and ``states``."""
+    model, exact, work, clock, scratch = planner_scratch(F, I, GF, GI)
+    found, queue, ivals, ctrl, tcur, undecided, out, rates = scratch
     qa = Q0[0].copy()
     qb = Q1[0].copy()
     for m in range(Q0.shape[0]):

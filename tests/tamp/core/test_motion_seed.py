@@ -11,7 +11,7 @@ import pytest
 
 from tamp.core.collision import kernels
 
-from .test_motion_end_free import _motions
+from .test_motion_end_free import _motions, planner_scratch
 
 
 @nb.njit
@@ -21,11 +21,8 @@ def _check_all(Q0, Q1, levers, resolution, continuous, F, I, GF, GI, padding, se
     >= 0 the state at that fraction is classified first, alone, as the planners do. The code,
     the states checked and the pairs the seed state proves free along the whole motion into
     ``codes``, ``states`` and ``seeded``."""
-    model = kernels.unpack_model(F, I)
-    exact = kernels.unpack_exact(GF, GI)
-    work = kernels.make_scratch(model)
-    clock = np.zeros(1, dtype=np.int64)
-    found, queue, ivals, ctrl, tcur, undecided, out, rates = kernels.motion_work(model, 8192, 8192)
+    model, exact, work, clock, scratch = planner_scratch(F, I, GF, GI)
+    found, queue, ivals, ctrl, tcur, undecided, out, rates = scratch
     n_pairs = model.p_a.shape[0]
     cache_t = np.zeros(n_pairs)
     cache_tau = np.zeros(n_pairs)
