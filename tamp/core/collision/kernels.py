@@ -426,13 +426,19 @@ def _inner_hit(a, other, kind, b_inner, inner, o_kind, o_X_OW, o_param, o_planes
 
 
 @nb.njit(**_INLINE)
+def _covers_motion(t, tau):
+    """Whether the stretch ``[t - tau, t + tau]`` covers all of the motion, [0, 1]."""
+    return tau >= t and tau >= 1.0 - t
+
+
+@nb.njit(**_INLINE)
 def _remember(p, t, tau, cache_t, cache_tau, cache_ok):
     """Record that pair ``p`` is proven free over ``[t - tau, t + tau]`` of this motion; a
-    stretch that covers all of the motion ([0, 1]) is kept as unbounded, so that no later state
-    of the motion tests the pair (:func:`evaluate_state`)."""
+    stretch that covers all of the motion is kept as unbounded, so that no later state of the
+    motion tests the pair (:func:`evaluate_state`)."""
     cache_ok[p] = True
     cache_t[p] = t
-    cache_tau[p] = _FAR if tau >= t and tau >= 1.0 - t else tau
+    cache_tau[p] = _FAR if _covers_motion(t, tau) else tau
 
 
 @nb.njit(**_INLINE)
@@ -591,8 +597,8 @@ def evaluate_state(
             t_pair[p] = t
             best_unref = min(best_unref, t)
             best_t = min(best_t, t)
-            if want_clearance and t >= t_now and t >= 1.0 - t_now:
-                _remember(p, t_now, t, cache_t, cache_tau, cache_ok)  # (the whole motion)
+            if want_clearance and _covers_motion(t_now, t):
+                _remember(p, t_now, t, cache_t, cache_tau, cache_ok)
             continue
         if cached > 0.0:  # free here; pass 2 refines it if it binds
             refined[p] = False
@@ -1213,9 +1219,7 @@ def _seed_whole_motion(seed_t, rates, gaps, cache_t, cache_tau, cache_ok):
     reach = max(seed_t, 1.0 - seed_t)
     for p in range(gaps.shape[0]):
         if gaps[p] - _SEED_SLACK > rates[p] * reach:
-            cache_ok[p] = True
-            cache_t[p] = seed_t
-            cache_tau[p] = _FAR
+            _remember(p, seed_t, _FAR, cache_t, cache_tau, cache_ok)
 
 
 @nb.njit(**_NO_REFCOUNT)
