@@ -50,8 +50,9 @@ C++ into Python and back into the compiled kernel. On the MotionBenchMaker probl
 (about 10 us per edge and 4 us per state check) cost as much as a third of the planning time.
 Here the loop, the nearest-neighbour search (brute force over the trees, which stay in the
 hundreds to thousands of nodes) and the motion checks run in one compiled call per batch of
-samples; Python only draws the samples (from the problem's ``numpy.random.Generator``, so a
-seed gives the same path), watches the time budget between batches and grows the trees.
+samples; Python only draws the random numbers (from the problem's ``numpy.random.Generator``,
+so a seed gives the same path; one more compiled call makes them samples), watches the time
+budget between batches and grows the trees.
 
 It needs the checker's compiled exact geometry for every pair (the default); a checker without
 it (``use_filter=False``, ``use_gjk=False``) is planned by OMPL's RRT-Connect instead.
@@ -326,6 +327,32 @@ def _run(
     return _NEED_SAMPLES, samples.shape[0]
 
 
+@nb.njit(**_JIT)
+def _place_samples(U, lower, span, upper, near, goal, along, noise, x_start, ends, sigma):
+    """The batch of samples (group vectors) from the generator's draws: row k is
+    ``lower + span * U[k]`` (uniform in the bounds), or, for the r-th row with ``near[k]``, a
+    point of the line from ``x_start`` to ``ends[goal[r]]`` at fraction ``along[r]`` plus
+    ``sigma * noise[r]``, clipped to the bounds. The same operations in the same order as
+    NumPy's vectorised expressions, so the same values bit for bit, in one call: the NumPy
+    version took 90-150 us a batch of 512 with the line's share, 24 us without."""
+    n, dim = U.shape
+    out = np.empty((n, dim))
+    r = 0
+    for k in range(n):
+        if near.shape[0] > 0 and near[k]:
+            g = goal[r] if goal.shape[0] > 0 else 0
+            for i in range(dim):
+                p = x_start[i] + along[r] * (ends[g, i] - x_start[i]) + sigma[i] * noise[r, i]
+                # (np.clip: the lower bound, then the upper)
+                p = lower[i] if p < lower[i] else p
+                out[k, i] = upper[i] if p > upper[i] else p
+            r += 1
+        else:
+            for i in range(dim):
+                out[k, i] = lower[i] + span[i] * U[k, i]
+    return out
+
+
 def available(space: GroupSpace) -> bool:
     """Whether the compiled planner can check ``space``'s motions: the checker's sphere filter
     is on and its collision world's compiled exact geometry covers every pair (else OMPL's
@@ -434,8 +461,10 @@ def solve(
     lower = np.asarray(space.lower, dtype=float)
     upper = np.asarray(space.upper, dtype=float)
     span = upper - lower
+    line_ends = np.empty((0, dim))
+    sigma = np.zeros(dim)
     if share > 0.0:
-        ends = np.stack(x_goals)
+        line_ends = np.stack(x_goals)
         # (a coordinate the metric does not weigh takes noise across its whole span)
         sigma = np.where(
             weights > 0, LINE_SIGMA_FRACTION * extent / np.maximum(weights, 1e-12), span
@@ -452,10 +481,18 @@ def solve(
             goal_order, line_margin,
         )  # fmt: skip
 
+    no_rows = np.empty(0)
+    no_flags = np.empty(0, dtype=np.bool_)
+    no_goals = np.empty(0, dtype=np.int64)
+    no_noise = np.empty((0, dim))
     if not _COMPILED:
         # the first call compiles the planner (tens of seconds on a fresh machine): not out of
         # the time budget (with no samples and no line to try it returns at once)
         run(np.empty((0, dim)), 0)
+        _place_samples(
+            no_noise, lower, span, upper, no_flags, no_goals, no_rows, no_noise, x_start,
+            line_ends, sigma,
+        )  # fmt: skip
         _COMPILED.append(True)
     counters[4] = int(direct)
     deadline = time.perf_counter() + time_limit
@@ -466,16 +503,20 @@ def solve(
     drawn = 0  # samples drawn so far
     solved = False
     while not solved:
-        samples = lower + span * rng.random((batch, dim))  # (rng.uniform: 8x slower here)
+        # the generator's draws in a fixed order (the stream, so the path, depends on the seed
+        # alone), placed by one compiled call (rng.uniform was 8x slower than rng.random)
+        uniform = rng.random((batch, dim))
+        near_line, goal, along, noise = no_flags, no_goals, no_rows, no_noise
         if share > 0.0 and drawn >= line_after:
             near_line = rng.random(batch) < share
             m = int(np.count_nonzero(near_line))
             if m:
-                goal = ends[rng.integers(len(ends), size=m)]
-                along = rng.random((m, 1))
-                noise = sigma * rng.standard_normal((m, dim))
-                points = x_start + along * (goal - x_start) + noise
-                samples[near_line] = np.clip(points, lower, upper)
+                goal = rng.integers(len(line_ends), size=m)
+                along = rng.random(m)
+                noise = rng.standard_normal((m, dim))
+        samples = _place_samples(
+            uniform, lower, span, upper, near_line, goal, along, noise, x_start, line_ends, sigma
+        )
         drawn += batch
         k = 0
         while k < batch:

@@ -108,3 +108,61 @@ def test_the_seed_marks_a_pair_only_when_no_state_of_the_motion_can_reach_it() -
         kernels._seed_whole_motion(seed_t, rates, gaps, cache_t, cache_tau, cache_ok)
         assert cache_ok.tolist() == expected, seed_t
         assert (cache_tau[cache_ok] >= 1.0).all()
+
+
+@nb.njit
+def _gaps_both_ways(Q0, Q1, levers, F, I, GF, GI, padding, status, gaps):
+    """Each state ``Q1[m]`` classified alone (no clearance, as a planner checks a new end) and
+    then as the first state of the motion ``Q0[m] -> Q1[m]`` (with its clearance, nothing
+    cached): the statuses into ``status[m]`` and the pairs' distance bounds into ``gaps[m]``."""
+    model, exact, work, clock, scratch = planner_scratch(F, I, GF, GI)
+    undecided, rates = scratch.undecided, scratch.rates
+    for m in range(Q0.shape[0]):
+        q0 = Q0[m].copy()
+        q1 = Q1[m].copy()
+        work.gap[:] = np.nan  # so that a bound the state does not write shows
+        clock[0] += 1
+        status[m, 0], _ = kernels.evaluate_state(
+            q1, model, exact, True, padding, rates, False, undecided, work, clock[0], 0.0, q1, q1
+        )
+        gaps[m, 0] = work.gap
+        kernels.motion_rates(
+            q0, q1, levers, model, rates, work.T, work.axes, work.contrib, work.body, work.mark
+        )
+        kernels.body_accelerations(
+            q0, q1, levers, model.j_parent, model.j_kind, model.b_joint, work.speed
+        )
+        work.cache_ok[:] = False
+        clock[0] += 1
+        status[m, 1], _ = kernels.evaluate_state(
+            q1, model, exact, True, padding, rates, True, undecided, work, clock[0], 1.0, q0, q1
+        )
+        gaps[m, 1] = work.gap
+
+
+def test_a_state_alone_leaves_the_distance_bounds_a_motion_state_leaves(panda) -> None:
+    """A state classified without its clearance (where the bookkeeping of the clearance is
+    skipped) gives the status of the state classified with it and writes every pair's distance
+    bound (m), which the seed reads: the same bounds bit for bit wherever the spheres decide
+    (GJK, which stops early when no clearance is asked for, may give another bound, positive
+    in both); free and colliding states both occur."""
+    checker, Q0, Q1 = _motions(panda, count=120)
+    rng = np.random.default_rng(11)
+    Q1 = Q1.copy()
+    Q1[::2] = Q0[::2] + rng.uniform(0.0, 1.0, (len(Q0[::2]), 1)) * (Q1[::2] - Q0[::2])
+    world = checker.world
+    status = np.zeros((len(Q0), 2), dtype=np.int64)
+    gaps = np.zeros((len(Q0), 2, world.n_pairs))
+    _gaps_both_ways(
+        Q0, Q1, world.levers_for(checker.robot.lower, checker.robot.upper), world.filter_floats,
+        world.filter_ints, world.exact_floats, world.exact_ints, checker.motion_margin(False),
+        status, gaps,
+    )  # fmt: skip
+    assert status[:, 0].tolist() == status[:, 1].tolist()
+    assert {kernels.FREE, kernels.COLLIDING} <= set(status[:, 0].tolist())
+    free = status[:, 0] == kernels.FREE
+    alone, with_clearance = gaps[free, 0], gaps[free, 1]
+    assert not np.isnan(alone).any()
+    same = alone == with_clearance
+    assert same.mean() > 0.9
+    assert (alone[~same] > 0.0).all() and (with_clearance[~same] > 0.0).all()

@@ -247,3 +247,37 @@ def test_bad_line_after_is_refused(blocked) -> None:
                     checker, start, [goal], options={"line_after": bad}, direct_connection=False
                 )
             )
+
+
+@pytest.mark.parametrize("goals", [1, 3])
+def test_the_compiled_samples_are_numpys_bit_for_bit(goals: int) -> None:
+    """``_place_samples`` gives the values of the NumPy expressions it replaced (uniform rows in
+    the bounds; the line's rows around start-to-goal segments, clipped), bit for bit, from the
+    same draws; with no line rows every row is uniform."""
+    rng = np.random.default_rng(goals)
+    dim, batch = 7, 300
+    lower = -rng.uniform(1.0, 3.0, dim)
+    upper = rng.uniform(0.05, 3.0, dim)
+    span = upper - lower
+    x_start = rng.uniform(lower, upper)
+    ends = rng.uniform(lower, upper, (goals, dim))
+    sigma = rng.uniform(0.1, 2.0, dim)  # wide enough that many points are clipped
+    uniform = rng.random((batch, dim))
+    near = rng.random(batch) < 0.4
+    m = int(np.count_nonzero(near))
+    goal = rng.integers(goals, size=m)
+    along = rng.random(m)
+    noise = rng.standard_normal((m, dim))
+    got = rrt_connect._place_samples(
+        uniform, lower, span, upper, near, goal, along, noise, x_start, ends, sigma
+    )
+    want = lower + span * uniform
+    points = x_start + along[:, None] * (ends[goal] - x_start) + sigma * noise
+    want[near] = np.clip(points, lower, upper)
+    assert np.array_equal(got.view(np.int64), want.view(np.int64))
+    assert 0 < np.count_nonzero((points < lower) | (points > upper))  # the clip was exercised
+    none = rrt_connect._place_samples(
+        uniform, lower, span, upper, np.empty(0, dtype=np.bool_), np.empty(0, dtype=np.int64),
+        np.empty(0), np.empty((0, dim)), x_start, np.empty((0, dim)), np.zeros(dim),
+    )  # fmt: skip
+    assert np.array_equal(none.view(np.int64), (lower + span * uniform).view(np.int64))
