@@ -168,17 +168,16 @@ ExactModel = namedtuple(
     ),
 )  # fmt: skip
 
-#: The scratch space of the state and motion kernels (:func:`make_scratch`), by name: joint
-#: poses ``T`` (J, 4, 4); world centres of the coarse, fine and inner spheres and of the
-#: bodies' bounding spheres (``*_w``, (N, 3)); per body, how far its centres are known
-#: (``level``); per pair, its clearance fraction this state (``t_pair``) and whether it was
-#: refined; the stamp of each coarse sphere's fine centres (``fine_at``); the GJK's float and
-#: bool scratch (``gfs``, ``gbs``); the candidates of pass 2 (``top_t``, ``top_p``); the pair
-#: cache of one motion (``cache_t``, ``cache_tau``, ``cache_ok``); a state ``q`` (J,); the joint
-#: twists (J, 6) and body speeds (B, 3); :func:`motion_rates`' ``axes`` (J, 4),
-#: ``contrib`` (B, J), ``body`` (B,) and ``mark`` (J,); and the pairs' distance bounds (m)
-#: at the last state evaluated (``gap``, (P,): what a motion check is seeded with, see
-#: :func:`motion_compiled`).
+#: The scratch space of the state and motion kernels (:func:`make_scratch`), by name: joint poses
+#: ``T`` (J, 4, 4); world centres of the coarse, fine and inner spheres and of the bodies' bounding
+#: spheres (``*_w``, (N, 3)); per body, which of its centres are known (``level``: bit 1 the coarse,
+#: bit 2 the inner); per pair, its clearance fraction this state (``t_pair``) and whether it was
+#: refined; the stamp of each coarse sphere's fine centres (``fine_at``); the GJK's float and bool
+#: scratch (``gfs``, ``gbs``); the candidates of pass 2 (``top_t``, ``top_p``); the pair cache of
+#: one motion (``cache_t``, ``cache_tau``, ``cache_ok``); a state ``q`` (J,); the joint twists (J,
+#: 6) and body speeds (B, 3); :func:`motion_rates`' ``axes`` (J, 4), ``contrib`` (B, J), ``body``
+#: (B,) and ``mark`` (J,); and the pairs' distance bounds (m) at the last state evaluated (``gap``,
+#: (P,): what a motion check is seeded with, see :func:`motion_compiled`).
 Scratch = namedtuple(
     "Scratch",
     (
@@ -340,12 +339,21 @@ _REFINE = 4
 
 
 @nb.njit(**_INLINE)
-def _centres(T, b, level, b_joint, b_outer, outer, b_inner, inner, outer_w, inner_w):
-    """Make sure the world centres of body ``b``'s coarse and inner spheres are known."""
-    if level[b] < 1:
+def _centres(T, b, level, b_joint, b_outer, outer, outer_w):
+    """Make sure the world centres of body ``b``'s coarse spheres are known (``level[b]``: bit
+    1 once they are, bit 2 once its inner spheres' are; 0 at the start of every state)."""
+    if not level[b] & 1:
         _to_world_rows(T, b_joint[b], outer, b_outer[b], b_outer[b + 1], outer_w)
+        level[b] |= 1
+
+
+@nb.njit(**_INLINE)
+def _inner_centres(T, b, level, b_joint, b_inner, inner, inner_w):
+    """Make sure the world centres of body ``b``'s inner spheres are known: only a pair whose
+    fine spheres touch needs them (:func:`_inner_hit`)."""
+    if not level[b] & 2:
         _to_world_rows(T, b_joint[b], inner, b_inner[b], b_inner[b + 1], inner_w)
-        level[b] = 1
+        level[b] |= 2
 
 
 @nb.njit(**_INLINE)
@@ -359,15 +367,14 @@ def _fine_centres(T, b, k, stamp, fine_at, b_joint, o_child, fine, fine_w):
 
 @nb.njit(**_JIT)
 def _pair_lower(
-    a, other, kind, padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w, bound_w,
-    b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner,
-    o_kind, o_X_OW, o_param, o_planes, planes,
+    a, other, kind, padding, T, level, stamp, fine_at, outer_w, fine_w, bound_w,
+    b_joint, b_bound, b_outer, outer, o_child, fine, o_kind, o_X_OW, o_param, o_planes, planes,
 ):  # fmt: skip
     """A lower bound (m) on the distance between body ``a`` and ``other`` (an obstacle for
     ``kind`` 0, a body for 1) from the outer spheres, refined with the fine spheres wherever a
     coarse sphere touches; <= 0 when the fine spheres touch. For a self pair this is the full
     gap between the two bodies."""
-    _centres(T, a, level, b_joint, b_outer, outer, b_inner, inner, outer_w, inner_w)
+    _centres(T, a, level, b_joint, b_outer, outer, outer_w)
     lower = _FAR
     if kind == 0:
         for k in range(b_outer[a], b_outer[a + 1]):
@@ -386,7 +393,7 @@ def _pair_lower(
                 if lower <= 0.0:
                     return lower
         return lower
-    _centres(T, other, level, b_joint, b_outer, outer, b_inner, inner, outer_w, inner_w)
+    _centres(T, other, level, b_joint, b_outer, outer, outer_w)
     for k in range(b_outer[a], b_outer[a + 1]):
         reach = _dist3(outer_w, k, bound_w, other) - outer[k, 3] - b_bound[other, 3]
         if reach - padding >= lower:
@@ -410,14 +417,19 @@ def _pair_lower(
 
 
 @nb.njit(**_INLINE)
-def _inner_hit(a, other, kind, b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes, inner_w):
-    """Whether an inner sphere of the pair proves a collision (centres already computed)."""
+def _inner_hit(
+    a, other, kind, T, level, b_joint, b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes,
+    inner_w,
+):  # fmt: skip
+    """Whether an inner sphere of the pair proves a collision."""
+    _inner_centres(T, a, level, b_joint, b_inner, inner, inner_w)
     if kind == 0:
         for k in range(b_inner[a], b_inner[a + 1]):
             d = _point_obstacle(inner_w, k, other, o_kind, o_X_OW, o_param, o_planes, planes)
             if (o_kind[other] == 3 and d <= 0.0) or (o_kind[other] != 3 and d <= inner[k, 3]):
                 return True
         return False
+    _inner_centres(T, other, level, b_joint, b_inner, inner, inner_w)
     for k in range(b_inner[a], b_inner[a + 1]):
         for m in range(b_inner[other], b_inner[other + 1]):
             if _dist3(inner_w, k, inner_w, m) <= inner[k, 3] + inner[m, 3]:
@@ -568,7 +580,15 @@ def evaluate_state(
     best_t = 1.0  # the smallest clearance fraction so far
     best_ref = 1.0  # ... of the refined pairs
     best_unref = 1.0  # ... of the others
-    for p in range(n_pairs):
+    for r in range(n_pairs):
+        # The pairs from the last: the bodies far down the chain (the fingers, the hand),
+        # which collide most, before the base's pairs and the self pairs, so that a colliding
+        # state ends sooner, and a clearance's small bounds come first, so that GJK stops
+        # sooner on the later pairs (its ``enough``). The verdict does not depend on the order;
+        # a clearance may, by a hair. On four MotionBenchMaker sets (the 400 plans of the
+        # docstring) 4.5 % fewer instructions; the 700 plans of the seven sets gave the same
+        # paths, with 0.3 % more or fewer states.
+        p = n_pairs - 1 - r
         undecided[p] = False
         cached = -1.0  # what is left here of a stretch proven at an earlier state
         if want_clearance and cache_ok[p]:
@@ -612,14 +632,14 @@ def evaluate_state(
             best_t = min(best_t, cached)
             continue
         lower = _pair_lower(
-            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w,
-            bound_w, b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner, o_kind,
-            o_X_OW, o_param, o_planes, planes,
+            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, bound_w,
+            b_joint, b_bound, b_outer, outer, o_child, fine, o_kind, o_X_OW, o_param, o_planes,
+            planes,
         )  # fmt: skip
         if lower <= 0.0:  # the fine spheres touch
             if _inner_hit(
-                a, other, p_kind[p], b_inner, inner, o_kind, o_X_OW, o_param, o_planes, planes,
-                inner_w,
+                a, other, p_kind[p], T, level, b_joint, b_inner, inner, o_kind, o_X_OW, o_param,
+                o_planes, planes, inner_w,
             ):  # fmt: skip
                 return COLLIDING, 0.0
             if not use_exact:
@@ -676,9 +696,9 @@ def evaluate_state(
             best = top_t[r]  # not refined: its bounding-sphere gap is the bound
             break
         lower = _pair_lower(
-            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, inner_w,
-            bound_w, b_joint, b_bound, b_outer, outer, o_child, fine, b_inner, inner, o_kind,
-            o_X_OW, o_param, o_planes, planes,
+            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, bound_w,
+            b_joint, b_bound, b_outer, outer, o_child, fine, o_kind, o_X_OW, o_param, o_planes,
+            planes,
         )  # fmt: skip
         rate = rates[p]
         t = _stretch(max(lower, 0.0), rate, p_kind[p], a, b_joint, b_bound, bound_w, twists, speed)
