@@ -265,6 +265,7 @@ TOLERANCE = 1e-6
 def gjk_lower_bound(
     ka, Ra, ta, verts_a, a0, a1, adj_start_a, adj_a, ra, ha, h3a,
     kb, Rb, tb, verts_b, b0, b1, adj_start_b, adj_b, rb, hb, h3b, cab, fs, bs, enough=1e300,
+    cab_is_direction=False,
 ):  # fmt: skip
     """A certified lower bound (m) on the distance between shapes A and B (see the module
     docstring), within :data:`TOLERANCE` of it when the search runs to its end; <= 0 when they
@@ -273,7 +274,10 @@ def gjk_lower_bound(
     bools) are scratch space: the function allocates nothing, because the collision kernels
     call it from code compiled without reference counting, where numba refuses allocations.
     The search stops as soon as the bound reaches ``enough`` (m): a caller that only needs to
-    know the shapes are that far apart gets its answer early."""
+    know the shapes are that far apart gets its answer early. With ``cab_is_direction``,
+    ``cab`` is only the first search direction (any nonzero vector: the bound along it is
+    certified all the same), not a point of A - B: the first iteration then does not test for
+    convergence, which needs ``|v|`` to be at least the distance."""
     v = fs[0:3]
     W = fs[3:15].reshape((4, 3))
     d = fs[15:18]
@@ -311,7 +315,7 @@ def gjk_lower_bound(
                 return lower
         # converged: |v| - w.v/|v|, how far the bound can still rise, is within TOLERANCE
         # (this implies the former 1e-12 of |v| for any |v| up to a million metres)
-        if vv - vw <= TOLERANCE * norm_v:
+        if vv - vw <= TOLERANCE * norm_v and not (cab_is_direction and n == 0):
             return lower
         # w already in the simplex: no progress possible
         for i in range(n):

@@ -1472,13 +1472,18 @@ def exact_pair_lower(p, model, exact, T, bound_w, padding, fs, bs, enough):
     """A certified lower bound (m) on the distance of pair ``p`` minus ``padding``, by GJK on
     the exact shapes; <= 0 means colliding (or too close to prove apart). ``fs`` (>= 57 floats)
     and ``bs`` (>= 7 bools) are scratch; GJK stops once the bound (minus padding) reaches
-    ``enough`` (m)."""
-    b_joint, o_bound, p_a, p_b, p_kind = (
+    ``enough`` (m). Against a box GJK's first direction is from the box's point nearest to
+    the body's bounding-sphere centre to that centre (nearly the pair's separating direction
+    when the box is a wall or a shelf), not between the two bounding spheres' centres."""
+    b_joint, o_bound, p_a, p_b, p_kind, o_kind, o_X_OW, o_param = (
         model.b_joint,
         model.o_bound,
         model.p_a,
         model.p_b,
         model.p_kind,
+        model.o_kind,
+        model.o_X_OW,
+        model.o_param,
     )
     (b_gkind, b_gvert, gverts, b_gpose, b_gparam, o_gkind, o_gvert, overts, o_gpose,
      o_gparam, gadj_start, gadj, oadj_start, oadj) = exact  # fmt: skip
@@ -1503,13 +1508,29 @@ def exact_pair_lower(p, model, exact, T, bound_w, padding, fs, bs, enough):
         )  # fmt: skip
     else:
         _body_frame(T, -1, o_gpose[other], Rb, tb)
-        for i in range(3):
-            cab[i] = bound_w[a, i] - o_bound[other, i]
+        direction = False
+        if o_kind[other] == 0:
+            # the box's point nearest to the centre (box frame: clamped to the half sizes)
+            px, py, pz = bound_w[a, 0], bound_w[a, 1], bound_w[a, 2]
+            X = o_X_OW[other]
+            x = X[0, 0] * px + X[0, 1] * py + X[0, 2] * pz + X[0, 3]
+            y = X[1, 0] * px + X[1, 1] * py + X[1, 2] * pz + X[1, 3]
+            z = X[2, 0] * px + X[2, 1] * py + X[2, 2] * pz + X[2, 3]
+            dx = x - min(max(x, -o_param[other, 0]), o_param[other, 0])
+            dy = y - min(max(y, -o_param[other, 1]), o_param[other, 1])
+            dz = z - min(max(z, -o_param[other, 2]), o_param[other, 2])
+            # back to the world frame (a direction: the rotation's transpose)
+            for i in range(3):
+                cab[i] = X[0, i] * dx + X[1, i] * dy + X[2, i] * dz
+            direction = cab[0] * cab[0] + cab[1] * cab[1] + cab[2] * cab[2] > 1e-18
+        if not direction:  # (the centre inside the box, or another shape)
+            for i in range(3):
+                cab[i] = bound_w[a, i] - o_bound[other, i]
         d = gk.gjk_lower_bound(
             b_gkind[a], Ra, ta, gverts, b_gvert[a], b_gvert[a + 1], gadj_start, gadj,
             b_gparam[a, 0], b_gparam[a, 1], h3a, o_gkind[other], Rb, tb, overts,
             o_gvert[other], o_gvert[other + 1], oadj_start, oadj, o_gparam[other, 0],
-            o_gparam[other, 1], o_gparam[other, 2:5], cab, fs, bs, enough + padding,
+            o_gparam[other, 1], o_gparam[other, 2:5], cab, fs, bs, enough + padding, direction,
         )  # fmt: skip
     return d - padding
 

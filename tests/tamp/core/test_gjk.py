@@ -43,13 +43,16 @@ def _coal_polytope(vertices: np.ndarray):
     return bvh.convex, bvh
 
 
+@pytest.mark.parametrize("start", ["point", "direction"])
 @pytest.mark.parametrize("other", ["polytope", "box", "cylinder", "sphere", "capsule"])
-def test_lower_bound_matches_coal(hulls, other: str) -> None:
+def test_lower_bound_matches_coal(hulls, other: str, start: str) -> None:
     """Over 600 random placements of a Panda link hull against another shape, the bound is
     never above coal's distance, within the search's TOLERANCE (1 um) of it when apart and at
-    most 0 when they intersect."""
+    most 0 when they intersect: started from a point of A - B (the centres' difference) or
+    from any direction (``cab_is_direction``, a random one here)."""
     # a stable seed (str hashes change from one process to the next)
     rng = np.random.default_rng(zlib.crc32(other.encode()))
+    directions = np.random.default_rng(7)
     empty = np.zeros(0, dtype=np.int64)
     request = coal.DistanceRequest()
     request.gjk_tolerance = 1e-10
@@ -79,10 +82,12 @@ def test_lower_bound_matches_coal(hulls, other: str) -> None:
             shape_a, coal.Transform3s(Ra, ta), geometry, coal.Transform3s(Rb, tb), request, result
         )
         cab = (Ra @ va.mean(axis=0) + ta) - (Rb @ vb.mean(axis=0) + tb)
+        if start == "direction":
+            cab = directions.normal(size=3)
         lower = gjk_lower_bound(
             POLYTOPE, Ra, ta, va, 0, len(va), sa, ea, 0.0, 0.0, np.zeros(3),
             kb, Rb, tb, vb, 0, len(vb), sb, eb, rb, half, half3, cab, np.empty(27),
-            np.zeros(7, dtype=np.bool_),
+            np.zeros(7, dtype=np.bool_), 1e300, start == "direction",
         )  # fmt: skip
         assert lower <= max(d, 0.0) + 1e-9
         if d > 1e-6:
