@@ -289,14 +289,21 @@ def _to_world_rows(T, joint, rows, start, stop, out):
 
 
 @nb.njit(**_INLINE)
-def _point_obstacle(P, i, o, o_kind, o_X_OW, o_param, o_planes, planes):
-    """Distance from world point ``P[i]`` to obstacle ``o`` (0 inside); for convex obstacles a
-    lower bound (the largest facet-plane distance, negative inside). Rows are indexed, not
+def _in_obstacle_frame(P, i, o, o_X_OW):
+    """World point ``P[i]`` in obstacle ``o``'s frame, as ``(x, y, z)``. Rows are indexed, not
     sliced: a slice in the hot loops costs reference counting that numba cannot remove."""
     px, py, pz = P[i, 0], P[i, 1], P[i, 2]
     x = o_X_OW[o, 0, 0] * px + o_X_OW[o, 0, 1] * py + o_X_OW[o, 0, 2] * pz + o_X_OW[o, 0, 3]
     y = o_X_OW[o, 1, 0] * px + o_X_OW[o, 1, 1] * py + o_X_OW[o, 1, 2] * pz + o_X_OW[o, 1, 3]
     z = o_X_OW[o, 2, 0] * px + o_X_OW[o, 2, 1] * py + o_X_OW[o, 2, 2] * pz + o_X_OW[o, 2, 3]
+    return x, y, z
+
+
+@nb.njit(**_INLINE)
+def _point_obstacle(P, i, o, o_kind, o_X_OW, o_param, o_planes, planes):
+    """Distance from world point ``P[i]`` to obstacle ``o`` (0 inside); for convex obstacles a
+    lower bound (the largest facet-plane distance, negative inside)."""
+    x, y, z = _in_obstacle_frame(P, i, o, o_X_OW)
     kind = o_kind[o]
     if kind == 0:
         dx = max(abs(x) - o_param[o, 0], 0.0)
@@ -1511,15 +1518,12 @@ def exact_pair_lower(p, model, exact, T, bound_w, padding, fs, bs, enough):
         direction = False
         if o_kind[other] == 0:
             # the box's point nearest to the centre (box frame: clamped to the half sizes)
-            px, py, pz = bound_w[a, 0], bound_w[a, 1], bound_w[a, 2]
-            X = o_X_OW[other]
-            x = X[0, 0] * px + X[0, 1] * py + X[0, 2] * pz + X[0, 3]
-            y = X[1, 0] * px + X[1, 1] * py + X[1, 2] * pz + X[1, 3]
-            z = X[2, 0] * px + X[2, 1] * py + X[2, 2] * pz + X[2, 3]
+            x, y, z = _in_obstacle_frame(bound_w, a, other, o_X_OW)
             dx = x - min(max(x, -o_param[other, 0]), o_param[other, 0])
             dy = y - min(max(y, -o_param[other, 1]), o_param[other, 1])
             dz = z - min(max(z, -o_param[other, 2]), o_param[other, 2])
             # back to the world frame (a direction: the rotation's transpose)
+            X = o_X_OW[other]
             for i in range(3):
                 cab[i] = X[0, i] * dx + X[1, i] * dy + X[2, i] * dz
             direction = cab[0] * cab[0] + cab[1] * cab[1] + cab[2] * cab[2] > 1e-18
