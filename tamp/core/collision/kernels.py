@@ -118,6 +118,12 @@ _INLINE = {**_JIT, "inline": "always"}
 # for every state: without it, motion checks took 25-34 % less time (the same verdicts and
 # states, measured on MotionBenchMaker's motions).
 _NO_REFCOUNT = {**_JIT, "_nrt": False}
+# The hot loops index with unsigned integers (``np.uint64(k)``) where an index comes from an
+# array or a range that does not start at 0: numba wraps a signed index that could be negative
+# around (a compare, a mask and an add for every access). On four MotionBenchMaker sets
+# (cage, bookshelf_thin, table_under_pick, box: 400 plans with their shortening, callgrind)
+# 4.6 % fewer instructions, the same plans. (Arithmetic on an unsigned index turns it into a
+# float in numba: the loops keep the signed one for that.)
 
 _INT_FIELDS = (
     "j_parent",
@@ -277,12 +283,13 @@ def unpack_model(F, I):
 @nb.njit(**_INLINE)
 def _to_world_rows(T, joint, rows, start, stop, out):
     """World centres of ``rows[start:stop]`` (fixed in joint ``joint``) into ``out``."""
-    for k in range(start, stop):
+    for i in range(start, stop):
+        k = np.uint64(i)  # (unsigned indices: numba wraps no negative one around)
         cx, cy, cz = rows[k, 0], rows[k, 1], rows[k, 2]
         if joint < 0:
             out[k, 0], out[k, 1], out[k, 2] = cx, cy, cz
         else:
-            j = joint  # (a short name for the lines below)
+            j = np.uint64(joint)
             out[k, 0] = T[j, 0, 0] * cx + T[j, 0, 1] * cy + T[j, 0, 2] * cz + T[j, 0, 3]
             out[k, 1] = T[j, 1, 0] * cx + T[j, 1, 1] * cy + T[j, 1, 2] * cz + T[j, 1, 3]
             out[k, 2] = T[j, 2, 0] * cx + T[j, 2, 1] * cy + T[j, 2, 2] * cz + T[j, 2, 3]
@@ -385,14 +392,18 @@ def _pair_lower(
     lower = _FAR
     if kind == 0:
         for k in range(b_outer[a], b_outer[a + 1]):
-            d = _point_obstacle(outer_w, k, other, o_kind, o_X_OW, o_param, o_planes, planes)
-            d -= outer[k, 3] + padding
+            uk = np.uint64(k)  # (unsigned indices: numba wraps no negative one around)
+            d = _point_obstacle(outer_w, uk, other, o_kind, o_X_OW, o_param, o_planes, planes)
+            d -= outer[uk, 3] + padding
             if d <= 0.0:
                 _fine_centres(T, a, k, stamp, fine_at, b_joint, o_child, fine, fine_w)
                 d = _FAR
                 for f in range(o_child[k], o_child[k + 1]):
-                    e = _point_obstacle(fine_w, f, other, o_kind, o_X_OW, o_param, o_planes, planes)
-                    e -= fine[f, 3] + padding
+                    uf = np.uint64(f)
+                    e = _point_obstacle(
+                        fine_w, uf, other, o_kind, o_X_OW, o_param, o_planes, planes
+                    )
+                    e -= fine[uf, 3] + padding
                     if e < d:
                         d = e
             if d < lower:
@@ -402,18 +413,22 @@ def _pair_lower(
         return lower
     _centres(T, other, level, b_joint, b_outer, outer, outer_w)
     for k in range(b_outer[a], b_outer[a + 1]):
-        reach = _dist3(outer_w, k, bound_w, other) - outer[k, 3] - b_bound[other, 3]
+        uk = np.uint64(k)
+        reach = _dist3(outer_w, uk, bound_w, other) - outer[uk, 3] - b_bound[other, 3]
         if reach - padding >= lower:
             continue
         for m in range(b_outer[other], b_outer[other + 1]):
-            d = _dist3(outer_w, k, outer_w, m) - outer[k, 3] - outer[m, 3] - padding
+            um = np.uint64(m)
+            d = _dist3(outer_w, uk, outer_w, um) - outer[uk, 3] - outer[um, 3] - padding
             if d <= 0.0:
                 _fine_centres(T, a, k, stamp, fine_at, b_joint, o_child, fine, fine_w)
                 _fine_centres(T, other, m, stamp, fine_at, b_joint, o_child, fine, fine_w)
                 d = _FAR
                 for f in range(o_child[k], o_child[k + 1]):
+                    uf = np.uint64(f)
                     for g in range(o_child[m], o_child[m + 1]):
-                        e = _dist3(fine_w, f, fine_w, g) - fine[f, 3] - fine[g, 3] - padding
+                        ug = np.uint64(g)
+                        e = _dist3(fine_w, uf, fine_w, ug) - fine[uf, 3] - fine[ug, 3] - padding
                         if e < d:
                             d = e
             if d < lower:
@@ -596,63 +611,66 @@ def evaluate_state(
         # docstring) 4.5 % fewer instructions; the 700 plans of the seven sets gave the same
         # paths, with 0.3 % more or fewer states.
         p = n_pairs - 1 - r
-        undecided[p] = False
+        u = np.uint64(p)  # (an unsigned index: numba wraps no negative one around)
+        undecided[u] = False
         cached = -1.0  # what is left here of a stretch proven at an earlier state
-        if want_clearance and cache_ok[p]:
-            cached = cache_tau[p] - abs(t_now - cache_t[p])
+        if want_clearance and cache_ok[u]:
+            cached = cache_tau[u] - abs(t_now - cache_t[u])
             if cached >= 1.0:  # proven free along the whole motion: nothing to test here
-                refined[p] = False
-                t_pair[p] = cached
+                refined[u] = False
+                t_pair[u] = cached
                 continue
-        a = p_a[p]
-        other = p_b[p]
-        if p_kind[p] == 1:
-            gap = _dist3(bound_w, a, bound_w, other) - b_bound[a, 3] - b_bound[other, 3]
+        a = p_a[u]
+        other = p_b[u]
+        ua = np.uint64(a)
+        uo = np.uint64(other)
+        if p_kind[u] == 1:
+            gap = _dist3(bound_w, ua, bound_w, uo) - b_bound[ua, 3] - b_bound[uo, 3]
             gap -= padding
         else:
             # the body's bounding sphere against the exact obstacle (much tighter than two
             # bounding spheres for a wall or a table)
-            gap = _dist3(bound_w, a, o_bound, other) - b_bound[a, 3] - o_bound[other, 3]
+            gap = _dist3(bound_w, ua, o_bound, uo) - b_bound[ua, 3] - o_bound[uo, 3]
             if gap <= 0.0:
-                gap = _point_obstacle(bound_w, a, other, o_kind, o_X_OW, o_param, o_planes, planes)
-                gap -= b_bound[a, 3]
+                gap = _point_obstacle(bound_w, ua, other, o_kind, o_X_OW, o_param, o_planes, planes)
+                gap -= b_bound[ua, 3]
             gap -= padding
-        gaps[p] = gap
+        gaps[u] = gap
         if gap > 0.0 and not want_clearance:
             continue  # (the stretch and the pass-2 bookkeeping serve the clearance alone)
-        rate = rates[p]
+        rate = rates[u]
         if gap > 0.0:
-            refined[p] = False
+            refined[u] = False
             t = max(
-                _stretch(gap, rate, p_kind[p], a, b_joint, b_bound, bound_w, twists, speed), cached
+                _stretch(gap, rate, p_kind[u], ua, b_joint, b_bound, bound_w, twists, speed), cached
             )
-            t_pair[p] = t
+            t_pair[u] = t
             best_unref = min(best_unref, t)
             best_t = min(best_t, t)
             if want_clearance and _covers_motion(t_now, t):
-                _remember(p, t_now, t, cache_t, cache_tau, cache_ok)
+                _remember(u, t_now, t, cache_t, cache_tau, cache_ok)
             continue
         if cached > 0.0:  # free here; pass 2 refines it if it binds
-            refined[p] = False
-            t_pair[p] = cached
+            refined[u] = False
+            t_pair[u] = cached
             best_unref = min(best_unref, cached)
             best_t = min(best_t, cached)
             continue
         lower = _pair_lower(
-            a, other, p_kind[p], padding, T, level, stamp, fine_at, outer_w, fine_w, bound_w,
+            a, other, p_kind[u], padding, T, level, stamp, fine_at, outer_w, fine_w, bound_w,
             b_joint, b_bound, b_outer, outer, o_child, fine, o_kind, o_X_OW, o_param, o_planes,
             planes,
         )  # fmt: skip
         if lower <= 0.0:  # the fine spheres touch
             if _inner_hit(
-                a, other, p_kind[p], T, level, b_joint, b_inner, inner, o_kind, o_X_OW, o_param,
+                a, other, p_kind[u], T, level, b_joint, b_inner, inner, o_kind, o_X_OW, o_param,
                 o_planes, planes, inner_w,
             ):  # fmt: skip
                 return COLLIDING, 0.0
             if not use_exact:
-                undecided[p] = True
-                refined[p] = True
-                t_pair[p] = _FAR  # left to the exact check; the others bound the clearance
+                undecided[u] = True
+                refined[u] = True
+                t_pair[u] = _FAR  # left to the exact check; the others bound the clearance
                 status = UNDECIDED
                 continue
             # the exact shapes, by compiled GJK; a bound past what would change the answer is
@@ -661,13 +679,13 @@ def evaluate_state(
             lower = exact_pair_lower(p, model, exact, T, bound_w, padding, gfs, gbs, enough)
             if lower <= 0.0:
                 return COLLIDING, 0.0
-        refined[p] = True  # proven free by spheres or by GJK, with ``lower`` to spare
-        gaps[p] = lower
-        t_pair[p] = _stretch(lower, rate, p_kind[p], a, b_joint, b_bound, bound_w, twists, speed)
-        best_ref = min(best_ref, t_pair[p])
-        best_t = min(best_t, t_pair[p])
+        refined[u] = True  # proven free by spheres or by GJK, with ``lower`` to spare
+        gaps[u] = lower
+        t_pair[u] = _stretch(lower, rate, p_kind[u], ua, b_joint, b_bound, bound_w, twists, speed)
+        best_ref = min(best_ref, t_pair[u])
+        best_t = min(best_t, t_pair[u])
         if want_clearance:
-            _remember(p, t_now, t_pair[p], cache_t, cache_tau, cache_ok)
+            _remember(u, t_now, t_pair[u], cache_t, cache_tau, cache_ok)
     if not want_clearance:
         return status, 0.0
     # Pass 2: the bound is the smallest t over the pairs. Unrefined pairs only have their
