@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 _INLINE = {**_JIT, "inline": "always"}
@@ -63,8 +64,9 @@ def support(kind, R, t, verts, v0, v1, adj_start, adj, hint, radius, half, half3
             while improved:
                 improved = False
                 for e in range(adj_start[k_best], adj_start[k_best + 1]):
-                    k = adj[e]
-                    s = verts[k, 0] * lx + verts[k, 1] * ly + verts[k, 2] * lz
+                    k = adj[np.uint64(e)]  # (unsigned: numba wraps no negative index around)
+                    uk = np.uint64(k)
+                    s = verts[uk, 0] * lx + verts[uk, 1] * ly + verts[uk, 2] * lz
                     if s > best:
                         best = s
                         k_best = k
@@ -73,7 +75,8 @@ def support(kind, R, t, verts, v0, v1, adj_start, adj, hint, radius, half, half3
             best = -1e300
             k_best = v0
             for k in range(v0, v1):
-                s = verts[k, 0] * lx + verts[k, 1] * ly + verts[k, 2] * lz
+                uk = np.uint64(k)
+                s = verts[uk, 0] * lx + verts[uk, 1] * ly + verts[uk, 2] * lz
                 if s > best:
                     best = s
                     k_best = k

@@ -310,21 +310,23 @@ def _in_obstacle_frame(P, i, o, o_X_OW):
 def _point_obstacle(P, i, o, o_kind, o_X_OW, o_param, o_planes, planes):
     """Distance from world point ``P[i]`` to obstacle ``o`` (0 inside); for convex obstacles a
     lower bound (the largest facet-plane distance, negative inside)."""
-    x, y, z = _in_obstacle_frame(P, i, o, o_X_OW)
-    kind = o_kind[o]
+    u = np.uint64(o)  # (unsigned indices: see _NO_REFCOUNT)
+    x, y, z = _in_obstacle_frame(P, i, u, o_X_OW)
+    kind = o_kind[u]
     if kind == 0:
-        dx = max(abs(x) - o_param[o, 0], 0.0)
-        dy = max(abs(y) - o_param[o, 1], 0.0)
-        dz = max(abs(z) - o_param[o, 2], 0.0)
+        dx = max(abs(x) - o_param[u, 0], 0.0)
+        dy = max(abs(y) - o_param[u, 1], 0.0)
+        dz = max(abs(z) - o_param[u, 2], 0.0)
         return math.sqrt(dx * dx + dy * dy + dz * dz)
     if kind == 1:
-        dr = max(math.sqrt(x * x + y * y) - o_param[o, 0], 0.0)
-        dz = max(abs(z) - o_param[o, 1], 0.0)
+        dr = max(math.sqrt(x * x + y * y) - o_param[u, 0], 0.0)
+        dz = max(abs(z) - o_param[u, 1], 0.0)
         return math.sqrt(dr * dr + dz * dz)
     if kind == 2:
-        return max(math.sqrt(x * x + y * y + z * z) - o_param[o, 0], 0.0)
+        return max(math.sqrt(x * x + y * y + z * z) - o_param[u, 0], 0.0)
     best = -1e300
-    for k in range(o_planes[o], o_planes[o + 1]):
+    for j in range(o_planes[o], o_planes[o + 1]):
+        k = np.uint64(j)
         s = planes[k, 0] * x + planes[k, 1] * y + planes[k, 2] * z + planes[k, 3]
         if s > best:
             best = s
