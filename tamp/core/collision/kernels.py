@@ -122,8 +122,9 @@ _NO_REFCOUNT = {**_JIT, "_nrt": False}
 # array or a range that does not start at 0: numba wraps a signed index that could be negative
 # around (a compare, a mask and an add for every access). On four MotionBenchMaker sets
 # (cage, bookshelf_thin, table_under_pick, box: 400 plans with their shortening, callgrind)
-# 4.6 % fewer instructions, the same plans. (Arithmetic on an unsigned index turns it into a
-# float in numba: the loops keep the signed one for that.)
+# 7.7 % fewer instructions with GJK's support search (gjk_kernels), the same plans. An index
+# converted so must be a valid one (>= 0): the model's are by construction. (Arithmetic on an
+# unsigned index turns it into a float in numba: the loops keep the signed one for that.)
 
 _INT_FIELDS = (
     "j_parent",
