@@ -157,7 +157,9 @@ _COMPILED: list[bool] = []
 
 @nb.njit(**_JIT)
 def _nearest(X, n, x, weights, l1):
-    """Index of the node of ``X[:n]`` nearest to ``x`` (brute force)."""
+    """Index of the node of ``X[:n]`` nearest to ``x`` (brute force; the first of equals). A
+    node's sum stops once it reaches the best so far: its terms are never negative, so it
+    could not win (the same node as the whole sums, with half the work on large trees)."""
     best = math.inf
     k_best = 0
     dim = x.shape[0]
@@ -166,10 +168,14 @@ def _nearest(X, n, x, weights, l1):
         if l1:
             for i in range(dim):
                 s += abs(X[k, i] - x[i]) * weights[i]
+                if s >= best:
+                    break
         else:
             for i in range(dim):
                 d = (X[k, i] - x[i]) * weights[i]
                 s += d * d
+                if s >= best:
+                    break
         if s < best:
             best = s
             k_best = k

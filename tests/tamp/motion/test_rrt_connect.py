@@ -281,3 +281,24 @@ def test_the_compiled_samples_are_numpys_bit_for_bit(goals: int) -> None:
         np.empty(0), np.empty((0, dim)), x_start, np.empty((0, dim)), np.zeros(dim),
     )  # fmt: skip
     assert np.array_equal(none.view(np.int64), (lower + span * uniform).view(np.int64))
+
+
+@pytest.mark.parametrize("l1", [False, True])
+def test_the_nearest_node_is_numpys_first_smallest(l1: bool) -> None:
+    """The compiled nearest-node search stops a node's sum once it reaches the best so far;
+    it still picks the node of the smallest whole sum, the first of equals (rows repeated)."""
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 7, 300):
+        X = rng.uniform(-3.0, 3.0, size=(n + 5, 7))
+        X[n // 2 + 1 : n] = X[n // 2] if n > 2 else X[n // 2 + 1 : n]  # exact ties
+        weights = rng.uniform(0.0, 2.0, size=7)
+        weights[3] = 0.0
+        for _ in range(20):
+            x = rng.uniform(-3.0, 3.0, size=7)
+            if n > 2 and _ < 5:
+                x = X[n // 2] + 1e-3 * rng.standard_normal(7)
+            terms = np.abs(X[:n] - x) * weights if l1 else ((X[:n] - x) * weights) ** 2
+            sums = np.zeros(n)
+            for i in range(7):  # (in the kernel's order, so the sums are the same bits)
+                sums += terms[:, i]
+            assert rrt_connect._nearest(X, n, x, weights, l1) == int(np.argmin(sums))
