@@ -346,7 +346,7 @@ def _place_samples(U, lower, span, upper, near, goal, along, noise, x_start, end
     r = 0
     for k in range(n):
         if near.shape[0] > 0 and near[k]:
-            g = goal[r] if goal.shape[0] > 0 else 0
+            g = goal[r]  # (a row near a line has its goal, fraction and noise: r < len(goal))
             for i in range(dim):
                 p = x_start[i] + along[r] * (ends[g, i] - x_start[i]) + sigma[i] * noise[r, i]
                 # (np.clip: the lower bound, then the upper)

@@ -64,7 +64,8 @@ def support(kind, R, t, verts, v0, v1, adj_start, adj, hint, radius, half, half3
             while improved:
                 improved = False
                 for e in range(adj_start[k_best], adj_start[k_best + 1]):
-                    k = adj[np.uint64(e)]  # (unsigned: numba wraps no negative index around)
+                    # (unsigned: see the note on the hot loops' indices, kernels.py)
+                    k = adj[np.uint64(e)]
                     uk = np.uint64(k)
                     s = verts[uk, 0] * lx + verts[uk, 1] * ly + verts[uk, 2] * lz
                     if s > best:

@@ -285,7 +285,7 @@ def unpack_model(F, I):
 def _to_world_rows(T, joint, rows, start, stop, out):
     """World centres of ``rows[start:stop]`` (fixed in joint ``joint``) into ``out``."""
     for i in range(start, stop):
-        k = np.uint64(i)  # (unsigned indices: numba wraps no negative one around)
+        k = np.uint64(i)  # (unsigned: see the note on the hot loops' indices, kernels.py)
         cx, cy, cz = rows[k, 0], rows[k, 1], rows[k, 2]
         if joint < 0:
             out[k, 0], out[k, 1], out[k, 2] = cx, cy, cz
@@ -311,7 +311,7 @@ def _in_obstacle_frame(P, i, o, o_X_OW):
 def _point_obstacle(P, i, o, o_kind, o_X_OW, o_param, o_planes, planes):
     """Distance from world point ``P[i]`` to obstacle ``o`` (0 inside); for convex obstacles a
     lower bound (the largest facet-plane distance, negative inside)."""
-    u = np.uint64(o)  # (unsigned indices: see _NO_REFCOUNT)
+    u = np.uint64(o)  # (unsigned: see the note on the hot loops' indices, kernels.py)
     x, y, z = _in_obstacle_frame(P, i, u, o_X_OW)
     kind = o_kind[u]
     if kind == 0:
@@ -395,7 +395,7 @@ def _pair_lower(
     lower = _FAR
     if kind == 0:
         for k in range(b_outer[a], b_outer[a + 1]):
-            uk = np.uint64(k)  # (unsigned indices: numba wraps no negative one around)
+            uk = np.uint64(k)  # (unsigned: see the note on the hot loops' indices, kernels.py)
             d = _point_obstacle(outer_w, uk, other, o_kind, o_X_OW, o_param, o_planes, planes)
             d -= outer[uk, 3] + padding
             if d <= 0.0:
@@ -614,7 +614,7 @@ def evaluate_state(
         # docstring) 4.5 % fewer instructions; the 700 plans of the seven sets gave the same
         # paths, with 0.3 % more or fewer states.
         p = n_pairs - 1 - r
-        u = np.uint64(p)  # (an unsigned index: numba wraps no negative one around)
+        u = np.uint64(p)  # (unsigned: see the note on the hot loops' indices, kernels.py)
         undecided[u] = False
         cached = -1.0  # what is left here of a stretch proven at an earlier state
         if want_clearance and cache_ok[u]:
