@@ -40,6 +40,9 @@ For each task of ``tasks/specs/`` (by default ``pick_place``, ``pick_pour_place`
   (:data:`stages.worker_pool.PRIORITIES`; ``TAMP_WORKER_PRIORITY`` chooses).
   Issue 20's target: pick_pour_place ``ten_solutions_s_workers_2`` <= 0.6 x
   ``ten_solutions_s_workers_1`` on a 2-core machine.
+- with ``--ceiling``: ``ten_solutions_s_alone``, ``ten_solutions_s_two_copies`` and
+  ``two_copies_ceiling``, the machine's own limit for that ratio: the one-worker run alone and
+  as two independent copies at once (:mod:`tasks.bench_ceiling`).
 
 The kernels are compiled (:func:`tamp.warmup.warm_up`) and the grasp database is filled
 before any clock starts; the output says how long that took. Targets (issue 14, warm, on a
@@ -135,7 +138,9 @@ def measure_workers(spec: Any, workers: list[int], *, repeat: int) -> dict[str, 
     return out
 
 
-def measure_task(name: str, *, repeat: int = 3, workers: list[int] | None = None) -> dict[str, Any]:
+def measure_task(
+    name: str, *, repeat: int = 3, workers: list[int] | None = None, ceiling: bool = False
+) -> dict[str, Any]:
     """The figures of task spec ``name`` (see the module docstring)."""
     from tasks.check import check_solution_file
     from tasks.pipeline import run_pipeline
@@ -158,6 +163,10 @@ def measure_task(name: str, *, repeat: int = 3, workers: list[int] | None = None
         sim = replay_solution(path, solution=0, seed=0)  # the best solution, in physics
     in_target = [q.in_target for q in sim.liquid if q.in_target is not None]
     parallel = {} if not workers else measure_workers(spec, workers, repeat=repeat)
+    if ceiling:
+        from tasks.bench_ceiling import measure_two_copies
+
+        parallel.update(measure_two_copies(SPECS_DIR / f"{name}.yaml", repeat=repeat))
     return {
         "first_solution_s": statistics.median(firsts),
         "first_solution_runs_s": firsts,
@@ -195,6 +204,11 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="comma-separated stage worker counts (1,2): ten_solutions_s_workers_N for each",
     )
+    parser.add_argument(
+        "--ceiling",
+        action="store_true",
+        help="also the one-worker run alone and as two copies at once: two_copies_ceiling",
+    )
     parser.add_argument("--json", action="store_true", help="end with one JSON line of figures")
     args = parser.parse_args(argv)
     if args.repeat < 1:
@@ -227,7 +241,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     figures: dict[str, Any] = {}
     for name, spec in runs:
-        f = measure_task(spec, repeat=args.repeat, workers=workers)
+        f = measure_task(spec, repeat=args.repeat, workers=workers, ceiling=args.ceiling)
         figures[name] = f
         stage = ", ".join(f"{k} {v:.2f}" for k, v in f["stage_time_s"].items())
         print(
@@ -257,6 +271,12 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"{name}: 10 solutions with {per} (median of {args.repeat}); {same} solutions; "
                 f"CPU s, planning process + workers: {cpus}"
+            )
+        if args.ceiling:
+            print(
+                f"{name}: one worker alone {f['ten_solutions_s_alone']:.3f} s, as one of two "
+                f"copies at once {f['ten_solutions_s_two_copies']:.3f} s: the machine's "
+                f"ceiling for the two-worker ratio {f['two_copies_ceiling']:.3f}"
             )
     if args.json:
         print(json.dumps({"warm_up_s": warm.seconds, "tasks": figures}))
