@@ -24,8 +24,8 @@ motion checks and the states they checked: the median plan checked 136 states (b
 percentile of its time model (5 us a motion, 2.5 us a state) from 42 ms to 6 ms.
 
 The option ``line_share`` draws a share of the samples around the straight lines from the start
-to the goals, once ``line_after`` samples were drawn uniformly (by default 40 % after 896
-samples: :data:`LINE_SHARE`, :data:`LINE_AFTER`). On MotionBenchMaker's cage (the goal reaches
+to the goals, once ``line_after`` samples were drawn uniformly (by default 40 % from the first
+sample: :data:`LINE_SHARE`, :data:`LINE_AFTER`). On MotionBenchMaker's cage (the goal reaches
 through a window between two bars into a walled box) uniform samples left the goal tree
 trapped: in CPU time (100 problems, medians) cage planned in 6.3-6.8 ms and 9.1-9.8 ms with its
 shortening, the other six sets in 1.1-1.8 and 2.3-4.1, and it was the number of checks, not
@@ -121,11 +121,8 @@ _DOMAIN_MIN = 1.0 / 3.0
 #: 460-564 against 508-565, table_pick 412, 412, 418 against 400, table_under_pick 594, 648,
 #: 642 against 552; at 0.4 every set's median shortened path is shorter (cage 6.908 to 5.160
 #: rad, box 4.426 to 3.995, bookshelf_thin 4.471 to 4.420), at 0.3 bookshelf_thin's was
-#: longer (4.480). Not from the first sample: table_under_pick's line runs through the table,
-#: and at 0.4 from the start its median planning time went from 1.41-1.55 to 1.86-2.09 ms (and
-#: the bookshelves' from 1.3 to 1.7-1.8 ms in the bench's wall clock), which takes the sets that
-#: plan in under 2 ms over it or to its edge. Hence the share starts only after
-#: :data:`LINE_AFTER` uniform samples, which the median plan of every set but cage never reaches.
+#: longer (4.480). table_under_pick's line runs through the table: it checks more states with
+#: the share from the first sample (see :data:`LINE_AFTER` for what that costs it now).
 LINE_SHARE = 0.4
 #: default number of samples drawn uniformly before the line's share starts (from the first batch
 #: drawn after them: batches of 128, 256, 512, 512, ... samples, so 896 is the fourth batch on;
@@ -139,7 +136,24 @@ LINE_SHARE = 0.4
 #: bookshelf_thin 531 against 534), every median path as short or shorter. After 384 samples
 #: table_under_pick checked 634 (15 % more), after 1408 cage 1685; from the first sample cage
 #: 1310 but table_under_pick 642; a share of 0.6 after 896, cage 1444.
-LINE_AFTER = 896
+#:
+#: It was 896 while the sets that plan in under 2 ms were slower: from the first sample
+#: table_under_pick's median planning time had gone from 1.41-1.55 to 1.86-2.09 ms and the
+#: bookshelves' from 1.3 to 1.7-1.8. Measured again after the kernels' speed-ups (issue 20;
+#: ``tamp bench mbm --data`` on VAMP's seven sets, 100 problems each, planning median / total
+#: median ms and the median shortened path in rad, after 896 against from the first sample,
+#: one after the other at seed 0): cage 3.32 / 5.84 / 5.382 against 2.67 / 4.81 / 5.160, box
+#: 1.40 / 2.87 / 4.426 against 1.31 / 2.66 / 3.995, bookshelf_small 1.19 / 2.37 / 4.605 against
+#: 1.12 / 2.31 / 4.555, bookshelf_tall 1.19 / 2.55 / 4.648 against 1.11 / 2.36 / 4.564,
+#: bookshelf_thin 1.42 / 3.04 / 4.454 against 1.31 / 2.88 / 4.420, table_pick 0.98 / 2.01 /
+#: 4.487 against 0.99 / 2.04 / 4.395, table_under_pick 1.27 / 2.46 / 6.385 against 1.52 / 2.82
+#: / 5.621; with the planner's seeds offset by 1000 (``--seed 1000``, four sets, the two runs
+#: side by side): cage 3.60 / 6.04 against 2.94 / 5.09, box 1.45 / 2.83 against 1.32 / 2.60,
+#: table_pick 0.99 / 2.02 against 1.03 / 2.05, table_under_pick 1.28 / 2.56 against 1.58 / 2.74.
+#: So from the first sample: every median path shorter, cage's total under 5 ms, and
+#: table_under_pick's planning 0.25-0.3 ms slower but well under 2 (shares of 0.25 and 0.55
+#: from the first sample did no better there: 1.48 and 1.61 ms, and cage 3.10 and 3.19).
+LINE_AFTER = 0
 #: the noise around the line, as a fraction of the space's extent (0.5 rad for the Panda);
 #: at a share of 0.3 (measured with the line's samples drawn through a wrapped generator), 0.3
 #: and 1.0 rad checked 1348 and 1494 states on cage against 1378 at 0.5 rad

@@ -233,7 +233,7 @@ def test_the_line_share_changes_the_samples_and_the_paths_stay_free(helpers, blo
     assert np.array_equal(uniform, raw({"line_share": 0.4, "line_after": 1e9}))
     default = raw({"line_share": rrt_connect.LINE_SHARE, "line_after": rrt_connect.LINE_AFTER})
     assert np.array_equal(default, raw({}))
-    assert rrt_connect.LINE_SHARE == 0.4 and rrt_connect.LINE_AFTER == 896
+    assert rrt_connect.LINE_SHARE == 0.4 and rrt_connect.LINE_AFTER == 0
 
 
 def test_bad_line_after_is_refused(blocked) -> None:
