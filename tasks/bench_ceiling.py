@@ -30,9 +30,10 @@ WARM_RUNS = 2
 
 
 def _runs(spec: Any, n: int) -> list[float]:
+    from tasks.bench import planning_s
     from tasks.pipeline import run_pipeline
 
-    return [run_pipeline(spec, solutions=10, seed=0).planning_s for _ in range(n)]
+    return [planning_s(run_pipeline(spec, solutions=10, seed=0)) for _ in range(n)]
 
 
 def _copy(conn: Any, spec_path: str) -> None:

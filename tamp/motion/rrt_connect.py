@@ -150,7 +150,9 @@ LINE_SHARE = 0.4
 #: / 5.621; with the planner's seeds offset by 1000 (``--seed 1000``, four sets, the two runs
 #: side by side): cage 3.60 / 6.04 against 2.94 / 5.09, box 1.45 / 2.83 against 1.32 / 2.60,
 #: table_pick 0.99 / 2.02 against 1.03 / 2.05, table_under_pick 1.28 / 2.56 against 1.58 / 2.74.
-#: So from the first sample: every median path shorter, cage's total under 5 ms, and
+#: Cage alone, alternated: 2.72 / 4.92 and 2.84 / 5.09 against 3.35 / 5.96 and 3.51 / 6.36.
+#: So from the first sample: every median path shorter, cage's total at the edge of 5 ms
+#: (4.8-5.3 ms at this host's normal speed, against 5.8-6.4), and
 #: table_under_pick's planning 0.25-0.3 ms slower but well under 2 (shares of 0.25 and 0.55
 #: from the first sample did no better there: 1.48 and 1.61 ms, and cage 3.10 and 3.19).
 LINE_AFTER = 0
