@@ -57,9 +57,9 @@ class GroupSpace:
     Planners see group vectors ``x`` (dim = number of group joints); :meth:`full` turns one into
     the full joint vector, with the other joints from ``base``.
 
-    ``proven`` keeps the edges (pairs of full joint vectors, as bytes) that a motion check has
-    already proven free continuously, so that :meth:`certify` does not check them again; spaces
-    made from this one by :func:`dataclasses.replace` share it.
+    :attr:`proven` keeps the edges (pairs of full joint vectors, as bytes) that a motion check
+    has already proven free continuously, so that :meth:`certify` does not check them again;
+    spaces made from this one by :func:`dataclasses.replace` share it.
     """
 
     checker: CollisionChecker
@@ -70,9 +70,26 @@ class GroupSpace:
     metric: Metric
     resolution: float
     continuous: bool = False
-    proven: set[bytes] = field(default_factory=set, repr=False, compare=False)
+    # the edges proven so far (the keys of :attr:`proven`), and the paths whose proven edges
+    # :meth:`record_proven` was given and no lookup has needed yet (shared by replace())
+    _proven: set[bytes] = field(default_factory=set, repr=False, compare=False)
+    _pending: list[tuple[np.ndarray, np.ndarray]] = field(
+        default_factory=list, repr=False, compare=False
+    )
     _levers: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
     _extent: float | None = field(default=None, init=False, repr=False, compare=False)
+    _full_bounds: tuple[np.ndarray, np.ndarray] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+
+    @property
+    def proven(self) -> set[bytes]:
+        """The edges (:func:`edge_key` of pairs of full joint vectors) a motion check has
+        proven free continuously."""
+        pending = self._pending
+        while pending:
+            self._add_proven(*pending.pop())
+        return self._proven
 
     @property
     def dim(self) -> int:
@@ -118,10 +135,16 @@ class GroupSpace:
         """:meth:`is_valid` of every row of ``Q`` (M, nq), full joint vectors already validated
         (finite, the base's values outside the group; a contiguous float array), in one batched
         check (with the mimic joints set, as every validity check has them): (M,) bool."""
-        X = Q[:, self.indices]
-        inside = ~((X < self.lower).any(axis=1) | (X > self.upper).any(axis=1))
         checker = self.checker
-        return inside & checker.is_valid_batch_unchecked(checker.robot.apply_mimic(Q))
+        if self._full_bounds is None:
+            # the group's limits at its joints, the checker's at the others (a group's limits
+            # are within the robot's), so that one comparison tests both (two took 40 us)
+            lower, upper = (bound.copy() for bound in checker.limit_bounds)
+            lower[self.indices] = np.maximum(lower[self.indices], self.lower)
+            upper[self.indices] = np.minimum(upper[self.indices], self.upper)
+            self._full_bounds = (lower, upper)
+        lower, upper = self._full_bounds
+        return checker.is_valid_batch_within(checker.robot.apply_mimic(Q), lower, upper)
 
     def motion_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Is the straight motion from ``xa`` (assumed free) to ``xb`` free?"""
@@ -132,20 +155,24 @@ class GroupSpace:
         proven free continuously in :attr:`proven`."""
         free = self.checker.motion_is_free(qa, qb, self.resolution, continuous)
         if free and self.checker.last_motion_proven:
-            self.proven.add(edge_key(qa, qb))
+            self._proven.add(edge_key(qa, qb))
         return free
 
     def record_proven(self, path: np.ndarray, flags: np.ndarray) -> None:
         """Record in :attr:`proven` the edges of ``path`` (group vectors) whose ``flags`` say a
-        check proved them free continuously."""
-        if not flags.any():
-            return
+        check proved them free continuously. (Their keys are made at the first lookup: most
+        plans never look, and the keys took 60 us of a plan.)"""
+        if flags.any():
+            self._pending.append((np.array(path, dtype=float), np.array(flags, dtype=np.bool_)))
+
+    def _add_proven(self, path: np.ndarray, flags: np.ndarray) -> None:
         full = np.empty((len(path), len(self.base)))
         full[:] = self.base
         full[:, self.indices] = path
         rows = [row.tobytes() for row in full]  # (each row's bytes once)
+        proven = self._proven
         for k in np.flatnonzero(flags).tolist():
-            self.proven.add(_bytes_key(rows[k], rows[k + 1]))
+            proven.add(_bytes_key(rows[k], rows[k + 1]))
 
     def certified_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Whether the motion from ``xa`` to ``xb`` is free continuously: a lookup in

@@ -39,6 +39,7 @@ import numpy as np
 
 from tamp.core.collision import DEFAULT_RESOLUTION, CollisionChecker
 from tamp.core.gc_pause import pause_gc
+from tamp.core.seeds import seeded_generator
 from tamp.errors import InputError
 from tamp.motion import compiled_shortcut, est, ompl_adapter, rrt_connect
 from tamp.motion.group_space import (
@@ -276,9 +277,7 @@ def _goal_vectors(
     """``problem``'s goals as validated full joint vectors (the joints outside ``group``, whose
     ``indices`` these are, from ``start``)."""
     goals = []
-    in_group = np.zeros(robot.nq, dtype=bool)
-    in_group[indices] = True
-    held = np.flatnonzero(~in_group)  # (np.setdiff1d took about 0.1 ms of every plan)
+    held = None  # the joints outside the group (made when a full goal needs them)
     if isinstance(problem.goals, str | bytes) or not isinstance(
         problem.goals, Sequence | np.ndarray
     ):
@@ -297,7 +296,14 @@ def _goal_vectors(
             q[indices] = g
         else:
             q = robot.check_q(g, f"goal {k}")  # (finite values, or an error naming the joint)
-            moved = [robot.joint_names[i] for i in held if abs(q[i] - start[i]) > 1e-9]
+            if held is None:
+                # (Python ints and floats: np.setdiff1d took 0.1 ms of every plan, a mask and
+                # array tests 25 us, this 3)
+                in_group = set(indices.tolist())
+                held = [i for i in range(robot.nq) if i not in in_group]
+                start_values = start.tolist()
+            values = q.tolist()
+            moved = [robot.joint_names[i] for i in held if abs(values[i] - start_values[i]) > 1e-9]
             if moved:
                 raise InputError(
                     f"goal {k} changes joint(s) {', '.join(moved)}, which are not in group "
@@ -580,7 +586,7 @@ def _pin_start(
 ) -> tuple[np.ndarray, bool, bool]:
     """``path`` (group vectors) starting exactly at ``start``: ``(path, changed, ok)``, where
     ``ok`` says the first edge is free when the start had to be set (in place)."""
-    if np.array_equal(path[0], start):
+    if (path[0] == start).all():  # (np.array_equal: 5 us more)
         return path, False, True
     path[0] = start
     return path, True, len(path) < 2 or space.motion_free(start, path[1])
@@ -593,7 +599,7 @@ def _pin_goal(
     state up to the goal threshold (1e-9), else ``goal`` appended; ``(path, changed, ok)`` with
     ``ok`` saying the changed last edge is free."""
     end = path[-1]
-    if np.array_equal(end, goal):
+    if (end == goal).all():
         return path, False, True
     if space.metric.distance(end, goal) <= 1e-9 and len(path) > 1:
         path[-1] = goal
@@ -619,8 +625,8 @@ def _attempt(
     if problem.direct_connection and not own_line:
         result = straight_line(space, x_start, x_goals)
     if result is None:
-        # (the generator default_rng builds, without its argument checks: 10 us of a plan)
-        rng = np.random.Generator(np.random.PCG64(problem.seed))
+        # (the generator default_rng builds, made in a quarter of its time)
+        rng = seeded_generator(problem.seed)
         kwargs = {"direct": problem.direct_connection} if own_line else {}
         result = backend(
             space,
@@ -661,7 +667,7 @@ def _attempt(
             # the planner's generator goes on (after the samples the planner took: the same
             # seed, the same draws); a second generator cost 15 us of a plan
             if rng is None:
-                rng = np.random.Generator(np.random.PCG64(problem.seed))
+                rng = seeded_generator(problem.seed)
             short = compiled_shortcut.shortcut_path(space, path_x, rng, proven=result.proven)
             simplified, certified = True, short.certified
             path_x, length_after = short.path, short.length

@@ -382,13 +382,48 @@ def available(space: GroupSpace) -> bool:
     return bool(space.checker.use_filter and space.world.exact_everywhere)
 
 
-def _chain(parent: list[int], node: int) -> list[int]:
-    """The nodes from ``node`` up to its root (``parent`` as a list: -1 for a root)."""
-    nodes = []
+@nb.njit(**_JIT)
+def _path_between(X, parent, proven, meet):
+    """The path (rows of ``X``) from the start tree's root to node ``meet[0]``, then from the
+    goal tree's node ``meet[1]`` to its root, and its edges' ``proven`` flags. The meeting
+    nodes are the same state: the path keeps one, and the goal tree's edge from it (plan()
+    tells which goal the path ends at); edge k of the path is a head node's edge to its parent
+    (``proven[0]`` of the node after it) or a tail node's (``proven[1]`` of the node itself).
+    (Compiled: the lists, fancy indexing and concatenations took 36 us of a plan.)"""
+    n_head = 0
+    node = meet[0]
     while node >= 0:
-        nodes.append(node)
-        node = parent[node]
-    return nodes
+        n_head += 1
+        node = parent[0, node]
+    n_tail = 0
+    node = meet[1]
+    while node >= 0:
+        n_tail += 1
+        node = parent[1, node]
+    m = n_head + n_tail - 1
+    dim = X.shape[2]
+    path = np.empty((m, dim))
+    flags = np.empty(m - 1, dtype=np.bool_)
+    node = meet[0]
+    k = n_head - 1
+    while node >= 0:  # the head, from the meeting node back to the start
+        for i in range(dim):
+            path[k, i] = X[0, node, i]
+        if k > 0:
+            flags[k - 1] = proven[0, node]
+        node = parent[0, node]
+        k -= 1
+    node = meet[1]
+    k = n_head - 1
+    while node >= 0:  # the tail, from the meeting node (again: the same state) to a goal
+        if k > n_head - 1:
+            for i in range(dim):
+                path[k, i] = X[1, node, i]
+        if parent[1, node] >= 0:
+            flags[k] = proven[1, node]
+        node = parent[1, node]
+        k += 1
+    return path, flags
 
 
 def solve(
@@ -486,7 +521,7 @@ def solve(
     line_ends = np.empty((0, dim))
     sigma = np.zeros(dim)
     if share > 0.0:
-        line_ends = np.stack(x_goals)
+        line_ends = np.array(x_goals)  # (np.stack: 5 us more)
         # (a coordinate the metric does not weigh takes noise across its whole span)
         sigma = np.where(
             weights > 0, LINE_SIGMA_FRACTION * extent / np.maximum(weights, 1e-12), span
@@ -515,6 +550,7 @@ def solve(
             no_noise, lower, span, upper, no_flags, no_goals, no_rows, no_noise, x_start,
             line_ends, sigma,
         )  # fmt: skip
+        _path_between(X, parent, proven, np.zeros(2, dtype=np.int64))  # (the roots: one state)
         _COMPILED.append(True)
     counters[4] = int(direct)
     deadline = time.perf_counter() + time_limit
@@ -533,7 +569,13 @@ def solve(
             near_line = rng.random(batch) < share
             m = int(np.count_nonzero(near_line))
             if m:
-                goal = rng.integers(len(line_ends), size=m)
+                # (with one goal every row's is 0: Generator.integers draws nothing for a
+                # range of one, so the stream is the same, and it cost 16 us a batch)
+                goal = (
+                    rng.integers(len(line_ends), size=m)
+                    if len(line_ends) > 1
+                    else np.zeros(m, dtype=np.int64)
+                )
                 along = rng.random(m)
                 noise = rng.standard_normal((m, dim))
         samples = _place_samples(
@@ -553,7 +595,7 @@ def solve(
         batch = min(2 * batch, 512)
     checker.stats.motion_checks += int(counters[1])
     checker.stats.state_checks += int(counters[2])
-    tree_size = int(n.sum())
+    tree_size = int(n[0]) + int(n[1])
     if not solved:
         return BackendResult(
             MotionStatus.TIMEOUT,
@@ -566,13 +608,7 @@ def solve(
         return BackendResult(
             MotionStatus.SUCCESS, np.stack([x_start, goal]), 2, proven=np.ones(1, dtype=np.bool_)
         )
-    head = _chain(parent[0].tolist(), int(meet[0]))[::-1]
-    tail = _chain(parent[1].tolist(), int(meet[1]))
-    # the meeting nodes are the same state: keep one, and the goal tree's edge from it (plan()
-    # tells which goal the path ends at); edge k of the path is a head node's edge to its
-    # parent (proven[0] of the node after it) or a tail node's (proven[1] of the node itself)
-    path = np.concatenate([X[0, head], X[1, tail[1:]]])
-    flags = np.concatenate([proven[0, head[1:]], proven[1, tail[:-1]]])
+    path, flags = _path_between(X, parent, proven, meet)
     return BackendResult(MotionStatus.SUCCESS, path, tree_size, proven=flags)
 
 

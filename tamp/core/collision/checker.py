@@ -230,6 +230,12 @@ class CollisionChecker:
         self._upper_list = self._upper_ok.tolist()
 
     @property
+    def limit_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bounds (nq,) a valid joint vector keeps: the joint limits widened by
+        :data:`LIMIT_TOLERANCE`. Read only."""
+        return self._lower_ok, self._upper_ok
+
+    @property
     def geometry_model(self) -> Any:
         """Pinocchio's ``GeometryModel`` of the world (:attr:`CollisionWorld.geometry_model`,
         made at its first use), for the exact (coal) checks. Not to be modified."""
@@ -367,7 +373,16 @@ class CollisionChecker:
         took a third of this call's 60 us)."""
         if not limits:
             return self._valid_rows(Q, stop_at_collision=False)
-        inside = ((Q >= self._lower_ok) & (Q <= self._upper_ok)).all(axis=1)
+        return self.is_valid_batch_within(Q, self._lower_ok, self._upper_ok)
+
+    def is_valid_batch_within(
+        self, Q: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`is_valid_batch_unchecked` with the bounds ``lower`` and ``upper`` (nq,) in
+        place of the joint limits: bounds within them (a planning group's own, the limits'
+        tolerance for the other joints; see :attr:`limit_bounds`). A row outside is invalid and
+        not collision-checked."""
+        inside = ((Q >= lower) & (Q <= upper)).all(axis=1)
         if inside.all():
             return self._valid_rows(Q, stop_at_collision=False)
         self.stats.outside_limits += int(len(Q) - inside.sum())
@@ -384,8 +399,12 @@ class CollisionChecker:
             return np.array([self._exact_geometry(q) for q in Q], dtype=bool)
         status, undecided, count = self._classify(Q, stop_at_collision)
         valid = status == kernels.FREE
-        valid[count:] = False
-        for i in np.flatnonzero(status[:count] == kernels.UNDECIDED):
+        if count < len(Q):
+            valid[count:] = False
+        left = status[:count] == kernels.UNDECIDED
+        if not left.any():  # (the spheres decided every state: the common case)
+            return valid
+        for i in np.flatnonzero(left):
             self.stats.undecided_states += 1
             valid[i] = self._exact_pairs(Q[i], np.flatnonzero(undecided[i])) < 0
         return valid

@@ -128,6 +128,12 @@ class CollisionWorld:
     _geometry_inputs: tuple[tuple[Any, ...], tuple[list[int], list[int], list[int]]]
 
     @functools.cached_property
+    def _prismatic_limits(self) -> tuple[tuple[int, float], ...]:
+        """Each prismatic joint's index and the magnitude its lever arms hold up to (1e-12
+        to spare), for :meth:`levers_for`."""
+        return tuple((int(j), float(self.extents[j]) + 1e-12) for j in self.prismatic.tolist())
+
+    @functools.cached_property
     def geometry_model(self) -> Any:
         """Pinocchio's ``GeometryModel`` of the bodies, the obstacles and the pairs (in that
         order), for coal; a checker makes its own ``GeometryData`` of it. Not to be modified.
@@ -164,9 +170,10 @@ class CollisionWorld:
         prismatic = self.prismatic
         if not prismatic.size:
             return self.levers
-        values = np.maximum(np.abs(q0[prismatic]), np.abs(q1[prismatic]))
-        if (values <= self.extents[prismatic] + 1e-12).all():
+        # (Python floats for the few prismatic joints: the array expressions took 10 us)
+        if all(abs(q0[j]) <= limit and abs(q1[j]) <= limit for j, limit in self._prismatic_limits):
             return self.levers
+        values = np.maximum(np.abs(q0[prismatic]), np.abs(q1[prismatic]))
         extents = self.extents.copy()
         extents[prismatic] = np.maximum(extents[prismatic], values)
         return lever_arms(self.robot, self.body_joint, self.body_spheres, extents)
