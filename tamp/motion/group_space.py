@@ -50,6 +50,19 @@ def _bytes_key(a: bytes, b: bytes) -> bytes:
     return a + b if a <= b else b + a
 
 
+def _add_proven(
+    proven: set[bytes], path: np.ndarray, flags: np.ndarray, base: np.ndarray, indices: np.ndarray
+) -> None:
+    """Add to ``proven`` the keys of the edges of ``path`` (group vectors at ``indices`` of
+    full vectors that are ``base`` elsewhere) whose ``flags`` are set."""
+    full = np.empty((len(path), len(base)))
+    full[:] = base
+    full[:, indices] = path
+    rows = [row.tobytes() for row in full]  # (each row's bytes once)
+    for k in np.flatnonzero(flags).tolist():
+        proven.add(_bytes_key(rows[k], rows[k + 1]))
+
+
 @dataclass
 class GroupSpace:
     """The planning space of one problem: the group's coordinates with everything else held.
@@ -73,7 +86,7 @@ class GroupSpace:
     # the edges proven so far (the keys of :attr:`proven`), and the paths whose proven edges
     # :meth:`record_proven` was given and no lookup has needed yet (shared by replace())
     _proven: set[bytes] = field(default_factory=set, repr=False, compare=False)
-    _pending: list[tuple[np.ndarray, np.ndarray]] = field(
+    _pending: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = field(
         default_factory=list, repr=False, compare=False
     )
     _levers: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
@@ -88,7 +101,7 @@ class GroupSpace:
         proven free continuously."""
         pending = self._pending
         while pending:
-            self._add_proven(*pending.pop())
+            _add_proven(self._proven, *pending.pop())
         return self._proven
 
     @property
@@ -163,16 +176,15 @@ class GroupSpace:
         check proved them free continuously. (Their keys are made at the first lookup: most
         plans never look, and the keys took 60 us of a plan.)"""
         if flags.any():
-            self._pending.append((np.array(path, dtype=float), np.array(flags, dtype=np.bool_)))
-
-    def _add_proven(self, path: np.ndarray, flags: np.ndarray) -> None:
-        full = np.empty((len(path), len(self.base)))
-        full[:] = self.base
-        full[:, self.indices] = path
-        rows = [row.tobytes() for row in full]  # (each row's bytes once)
-        proven = self._proven
-        for k in np.flatnonzero(flags).tolist():
-            proven.add(_bytes_key(rows[k], rows[k + 1]))
+            # (copies: a caller may set a path's ends in place afterwards)
+            self._pending.append(
+                (
+                    np.array(path, dtype=float),
+                    np.array(flags, dtype=np.bool_),
+                    self.base,
+                    self.indices,
+                )
+            )
 
     def certified_free(self, xa: np.ndarray, xb: np.ndarray) -> bool:
         """Whether the motion from ``xa`` to ``xb`` is free continuously: a lookup in

@@ -114,6 +114,26 @@ def test_proven_edges_are_recorded_for_certification(blocked) -> None:
     assert checks == checker.stats.motion_checks
 
 
+def test_recorded_edges_are_the_paths_as_given_and_shared_by_replaced_spaces(blocked) -> None:
+    """The record keys a path's edges as it was when given (a caller may set its ends in place
+    afterwards), and a space made by dataclasses.replace sees what the other recorded."""
+    import dataclasses
+
+    from tamp.motion.group_space import edge_key
+
+    checker, start, goal = blocked
+    space = _space(checker, start)
+    path = np.stack([start[ARM], 0.5 * (start[ARM] + goal[ARM]), goal[ARM]])
+    space.record_proven(path, np.array([True, False]))
+    full = _full(start, path)
+    path[0] += 0.1  # (after recording)
+    continuous = dataclasses.replace(space, continuous=True)
+
+    assert edge_key(full[0], full[1]) in continuous.proven
+    assert edge_key(full[1], full[2]) not in space.proven
+    assert len(space.proven) == 1
+
+
 def test_an_edge_that_collides_is_never_called_proven(panda: RobotModel, blocked) -> None:
     """Given a path whose first edge goes through the block (and no straight motion from the
     start to any point of the path clears it), the shortcutter cannot certify it and says so:
