@@ -20,7 +20,7 @@ def as_generator(rng: np.random.Generator | int | None, what: str = "rng") -> np
         isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0
     ):
         raise InputError(f"{what} must be a numpy Generator or a seed >= 0, got {rng!r}")
-    return np.random.default_rng(rng)
+    return np.random.default_rng() if rng is None else seeded_generator(int(rng))
 
 
 # NumPy's SeedSequence constants (numpy/random/bit_generator.pyx), as unsigned 64-bit values
@@ -89,7 +89,7 @@ class _DrawnState(ISeedSequence):
 
 def seeded_generator(seed: int) -> np.random.Generator:
     """``np.random.default_rng(seed)`` for an integer ``seed`` >= 0 (the same generator, the
-    same stream), made in 5 us instead of 30 for a seed below 2**64: the seed sequence's state
+    same stream), made in 7 us instead of 30 for a seed below 2**64: the seed sequence's state
     comes from one compiled call instead of NumPy's Python-level hashing (a plan makes one)."""
     if not 0 <= seed < 2**64:
         return np.random.default_rng(seed)
