@@ -83,9 +83,11 @@ class Property:
     @property
     def defined(self) -> bool:
         """Whether any source gives a value."""
-        return any(
-            v is not UNSET
-            for v in (self.manual, self.from_interface, self.from_parent, self.default)
+        return (
+            self.manual is not UNSET
+            or self.from_interface is not UNSET
+            or self.from_parent is not UNSET
+            or self.default is not UNSET
         )
 
     @property
@@ -214,9 +216,18 @@ class PropertyMap:
     def get(self, name: str, fallback: Any = None) -> Any:
         """The value of ``name``, or ``fallback`` when it is undeclared or undefined."""
         p = self._props.get(name)
-        if p is None or not p.defined:
+        if p is None:
             return fallback
-        return p.value
+        # (Property.value's order of sources, in one pass: read thousands of times a run)
+        if p.manual is not UNSET:
+            return p.manual
+        if p.from_interface is not UNSET:
+            return p.from_interface
+        if p.from_parent is not UNSET:
+            return p.from_parent
+        if p.default is not UNSET:
+            return p.default
+        return fallback
 
     def __setitem__(self, name: str, value: Any) -> None:
         self.set(name, value)

@@ -15,6 +15,7 @@ and answers on ``FD_OUT`` (pickled tuples, :mod:`multiprocessing.connection` fra
 
 from __future__ import annotations
 
+import pickle
 import sys
 import time
 from multiprocessing.connection import Connection
@@ -90,8 +91,8 @@ def serve(inbox: Connection, outbox: Connection) -> None:
                 outbox.send(("error", job_id, f"{type(error).__name__}: {error}", cpu))
             else:
                 cpu = time.process_time() - t0
-                try:
-                    outbox.send(("done", job_id, result, cpu))
+                try:  # (plain pickle, as the pool sends jobs: see WorkerPool.submit)
+                    outbox.send_bytes(pickle.dumps(("done", job_id, result, cpu), protocol=5))
                 except Exception as error:  # e.g. a result that cannot be pickled
                     outbox.send(("error", job_id, f"cannot send the result: {error}", cpu))
 

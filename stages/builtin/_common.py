@@ -12,6 +12,7 @@ link (the Panda's ``arm``).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -157,7 +158,27 @@ def resolve_eef(stage: Stage, robot: RobotModel) -> EndEffectorConfig:
 
 
 def arm_group(robot: RobotModel, eef: EndEffectorConfig) -> str:
-    """The group that moves ``eef``'s parent link (not the end effector's own group)."""
+    """The group that moves ``eef``'s parent link (not the end effector's own group).
+
+    Remembered per robot model and end effector (the answer depends on nothing else): the
+    stages ask for it in every compute call."""
+    known = _ARM_GROUPS.get(robot)
+    if known is None:
+        known = _ARM_GROUPS[robot] = {}
+    key = (eef.name, eef.parent_link, eef.group)
+    group = known.get(key)
+    if group is None:
+        group = known[key] = _arm_group(robot, eef)
+    return group
+
+
+#: arm_group's answers, per robot model (dropped with the model)
+_ARM_GROUPS: weakref.WeakKeyDictionary[RobotModel, dict[tuple[str, str, str | None], str]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _arm_group(robot: RobotModel, eef: EndEffectorConfig) -> str:
     chain = robot.chain_mask(eef.parent_link)
     best, moving = None, 0
     for name in robot.groups:

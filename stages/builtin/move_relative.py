@@ -146,14 +146,32 @@ class MoveRelative(MotionStage):
 
     def _motion(self) -> tuple[np.ndarray, np.ndarray, float, bool]:
         """(v, ω, distance to achieve, whether the distance is an angle), before the sign of
-        the propagation direction."""
+        the propagation direction; ``v`` and ``ω`` are read-only arrays.
+
+        Remembered for the last values of the properties it reads (every compute call asks
+        three times, and the values rarely change)."""
         p = self.properties
-        direction, twist = p.get("direction"), p.get("twist")
+        key = (p.get("direction"), p.get("twist"), p["max_distance"])
+        memo = self.__dict__.get("_motion_memo")
+        try:
+            if memo is not None and memo[0] == key:
+                return memo[1]
+        except (TypeError, ValueError):  # values that do not compare as one bool (arrays)
+            pass
+        found = self._motion_of(*key)
+        found[0].setflags(write=False)
+        found[1].setflags(write=False)
+        self._motion_memo = (key, found)
+        return found
+
+    def _motion_of(
+        self, direction: Any, twist: Any, max_distance: Any
+    ) -> tuple[np.ndarray, np.ndarray, float, bool]:
         if direction is None and twist is None:
             raise InputError("no motion is set (a direction or a twist)")
-        max_d = float(p["max_distance"])
+        max_d = float(max_distance)
         if direction is not None:
-            v = np.asarray(direction, dtype=float)
+            v = np.array(direction, dtype=float)  # (a copy: it is made read-only)
             if v.shape != (3,) or not np.isfinite(v).all() or np.linalg.norm(v) < 1e-12:
                 raise InputError(f"direction must be 3 finite numbers, not all zero: {direction}")
             if max_d > 0:

@@ -183,6 +183,10 @@ class RobotModel:
         self._model_joint_names = [model.names[j] for j in range(1, model.njoints)]
         self.joint_names: tuple[str, ...] = tuple(self._model_joint_names)
         self._index = {n: i for i, n in enumerate(self.joint_names)}
+        # per frame name: its pinocchio id, (kernel joint, X_JF) and chain mask, found once
+        self._frame_ids: dict[str, int] = {}
+        self._frames_in_joint: dict[str, tuple[int, np.ndarray]] = {}
+        self._chain_masks: dict[str, np.ndarray] = {}
         self.nq = model.nq
 
         lower = np.array(model.lowerPositionLimit, dtype=float)
@@ -437,8 +441,16 @@ class RobotModel:
         return name
 
     def frame_id(self, name: str) -> int:
-        """Pinocchio frame id of a link, joint or added frame; raises InputError listing them."""
-        return self._frame_id_in(self.model, name, f"robot {self.name!r}")
+        """Pinocchio frame id of a link, joint or added frame; raises InputError listing them.
+
+        Remembered per name (the model's frames are fixed once it is built): pinocchio's
+        ``existFrame`` and ``getFrameId`` search the frames by name on every call, 14 us on
+        the Panda, and the stages ask for a few frames thousands of times a run."""
+        found = self._frame_ids.get(name)
+        if found is None:
+            found = self._frame_id_in(self.model, name, f"robot {self.name!r}")
+            self._frame_ids[name] = found
+        return found
 
     def group_indices(self, group: str) -> np.ndarray:
         """Indices in ``q`` of the joints of ``group``; raises InputError for an unknown group."""
@@ -633,19 +645,32 @@ class RobotModel:
 
     def frame_in_joint(self, frame: str) -> tuple[int, np.ndarray]:
         """``(joint, X_JF)``: the kernel joint index that carries ``frame`` (-1 for the world)
-        and the frame's pose in that joint's frame."""
-        f = self.model.frames[self.frame_id(frame)]
-        return int(f.parentJoint) - 1, np.array(f.placement.homogeneous)
+        and the frame's pose in that joint's frame (a new array each call)."""
+        joint, X_JF = self._frame_in_joint(frame)
+        return joint, X_JF.copy()
+
+    def _frame_in_joint(self, frame: str) -> tuple[int, np.ndarray]:
+        found = self._frames_in_joint.get(frame)
+        if found is None:
+            f = self.model.frames[self.frame_id(frame)]
+            X_JF = np.array(f.placement.homogeneous)
+            X_JF.setflags(write=False)
+            found = self._frames_in_joint[frame] = (int(f.parentJoint) - 1, X_JF)
+        return found
 
     def chain_mask(self, frame: str) -> np.ndarray:
-        """(nq,) bool: the joints whose motion moves ``frame``."""
-        joint, _ = self.frame_in_joint(frame)
-        j_parent = self.kernel_arrays[0]
-        mask = np.zeros(self.nq, dtype=bool)
-        while joint >= 0:
-            mask[joint] = True
-            joint = int(j_parent[joint])
-        return mask
+        """(nq,) bool: the joints whose motion moves ``frame`` (a new array each call)."""
+        mask = self._chain_masks.get(frame)
+        if mask is None:
+            joint, _ = self._frame_in_joint(frame)
+            j_parent = self.kernel_arrays[0]
+            mask = np.zeros(self.nq, dtype=bool)
+            while joint >= 0:
+                mask[joint] = True
+                joint = int(j_parent[joint])
+            mask.setflags(write=False)
+            self._chain_masks[frame] = mask
+        return mask.copy()
 
     def __repr__(self) -> str:
         return f"RobotModel({self.name!r}, nq={self.nq}, groups={list(self.groups)})"

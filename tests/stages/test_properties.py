@@ -199,3 +199,23 @@ def test_properties_export_as_plain_data():
     assert {"value": 0.5, "type": "float", "source": "default", "description": "m/s"} == d["speed"]
     assert None is d["eef"]["value"]
     assert "undefined" == d["eef"]["source"]
+
+
+def test_get_reads_the_best_source_and_falls_back_when_undefined():
+    """PropertyMap.get: manual, interface, parent, default in that order; the fallback for an
+    undeclared or undefined property; None set by hand is a value."""
+    props = PropertyMap("s")
+    prop = props.declare("speed", type=float, default=0.5)
+    props.declare("free")
+    assert 0.5 == props.get("speed")
+    prop.from_parent = 1.0
+    assert 1.0 == props.get("speed")
+    prop.from_interface = 2.0
+    assert 2.0 == props.get("speed")
+    props["speed"] = 3.0
+    assert 3.0 == props.get("speed")
+    assert "fb" == props.get("free", "fb")
+    assert "fb" == props.get("undeclared", "fb")
+    props["free"] = None
+    assert props.get("free", "fb") is None
+    assert props.property("free").defined

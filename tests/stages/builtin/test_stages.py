@@ -602,3 +602,23 @@ def test_pour_without_the_object_in_hand_fails(panda, start):
     _task(panda, FixedState("s", start), pour).plan(timeout=5.0)
 
     assert "object 'can' is not held" == pour.failures[0].comment
+
+
+def test_move_relative_motion_follows_its_properties_when_they_change():
+    """The motion a MoveRelative remembers is that of its current properties: a new direction,
+    twist or distance gives the new motion, and the arrays handed out are read-only."""
+    stage = MoveRelative("m", (0, 0, 2), max_distance=0.1)
+    v, w, total, rotation = stage._motion()
+    np.testing.assert_allclose(v, [0.0, 0.0, 0.1])
+    assert (total, rotation) == (pytest.approx(0.1), False)
+    with pytest.raises(ValueError):
+        v[0] = 1.0
+    stage.properties["direction"] = (0.0, 3.0, 0.0)
+    np.testing.assert_allclose(stage._motion()[0], [0.0, 0.1, 0.0])
+    stage.properties["max_distance"] = 0.3
+    np.testing.assert_allclose(stage._motion()[0], [0.0, 0.3, 0.0])
+    stage.properties.unset("direction")
+    stage.properties["twist"] = (0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+    v, w, total, rotation = stage._motion()
+    np.testing.assert_allclose(w, [0.0, 0.0, 0.3])
+    assert rotation

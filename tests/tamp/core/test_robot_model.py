@@ -179,3 +179,25 @@ def test_the_robot_config_reference_is_generated_from_the_schema() -> None:
     assert markdown_reference(ROBOT_CONFIG_SCHEMA) in docs
     assert {"name", "urdf", "groups"} == set(schema["required"])
     assert set(ROBOT_CONFIG_SCHEMA.fields) == set(schema["properties"])
+
+
+def test_frame_lookups_are_remembered_and_hand_out_fresh_arrays(panda: RobotModel) -> None:
+    """frame_id, frame_in_joint and chain_mask answer from a per-name memory: the same values
+    as pinocchio's, an unknown frame still an InputError (and not remembered), and arrays a
+    caller may change without changing the next answer."""
+    assert panda.frame_id("panda_hand") == int(panda.model.getFrameId("panda_hand"))
+    assert panda.frame_id("panda_hand") == panda.frame_id("panda_hand")
+    for _ in range(2):
+        with pytest.raises(InputError, match="unknown link or frame 'no_such_frame'"):
+            panda.frame_id("no_such_frame")
+    joint, X_JF = panda.frame_in_joint("panda_tool")
+    frame = panda.model.frames[panda.model.getFrameId("panda_tool")]
+    assert joint == int(frame.parentJoint) - 1
+    np.testing.assert_array_equal(X_JF, frame.placement.homogeneous)
+    X_JF[:] = 0.0
+    again = panda.frame_in_joint("panda_tool")[1]
+    np.testing.assert_array_equal(again, frame.placement.homogeneous)
+    mask = panda.chain_mask("panda_hand")
+    assert mask.tolist() == [True] * 7 + [False, False]
+    mask[:] = False
+    assert panda.chain_mask("panda_hand").tolist() == [True] * 7 + [False, False]
