@@ -233,6 +233,10 @@ class JobStats:
     wait_s: float = 0.0
     #: CPU seconds the workers spent on this run's jobs (used or not)
     worker_cpu_s: float = 0.0
+    #: CPU seconds the planning process spent looking ahead (the peeks and the submissions)
+    #: and collecting the workers' results: work a run with one worker does not do
+    lookahead_cpu_s: float = 0.0
+    collect_cpu_s: float = 0.0
     #: jobs that raised in a worker (recorded as failures of their stage)
     errors: int = 0
     #: workers that died during the run (replaced)
@@ -409,6 +413,14 @@ class StageJobs:
         self.stats.submitted += 1
 
     def _collect(self, timeout: float | None = None) -> None:
+        c0 = process_time()
+        try:
+            self._collect_outcomes(timeout)
+        finally:
+            self.stats.collect_cpu_s += process_time() - c0
+
+    def _collect_outcomes(self, timeout: float | None) -> None:
+        """Take every outcome the workers have (waiting up to ``timeout`` s for one)."""
         for outcome in self.pool.wait(timeout):
             self.pool.starved = False  # a worker delivered (this run's job or not): CPU again
             key = self._inflight.pop(outcome.job_id, None)
@@ -430,6 +442,14 @@ class StageJobs:
         free = self.pool.idle()
         if free <= 0:
             return
+        c0 = process_time()
+        try:
+            self._give_jobs(free)
+        finally:
+            self.stats.lookahead_cpu_s += process_time() - c0
+
+    def _give_jobs(self, free: int) -> None:
+        """Peek the waiting inputs in order and submit the first ``free`` new jobs."""
         for stage, a, b, forward in self._candidates():
             cap = self._peek(stage, a, b, forward)
             if cap is None:

@@ -444,8 +444,9 @@ class RobotModel:
         """Pinocchio frame id of a link, joint or added frame; raises InputError listing them.
 
         Remembered per name (the model's frames are fixed once it is built): pinocchio's
-        ``existFrame`` and ``getFrameId`` search the frames by name on every call, 14 us on
-        the Panda, and the stages ask for a few frames thousands of times a run."""
+        ``existFrame`` and ``getFrameId`` search the frames by name on every call (4.7 us on
+        the Panda's tool frame, against 0.5 remembered), and the stages ask for a few frames
+        hundreds of times a run."""
         found = self._frame_ids.get(name)
         if found is None:
             found = self._frame_id_in(self.model, name, f"robot {self.name!r}")

@@ -137,6 +137,8 @@ def test_two_workers_give_the_same_solution_as_one(panda):
     # the workers' processes used at least the CPU time of the job (and of loading the robot)
     pool_cpu = worker_pool(2).process_cpu_s()
     assert pool_cpu is not None and pool_cpu >= two.jobs.worker_cpu_s > 0.0
+    # the planning process's own share: the peek that found the job, and taking its result
+    assert two.jobs.lookahead_cpu_s > 0.0 and two.jobs.collect_cpu_s > 0.0
 
 
 def test_an_error_in_a_worker_is_a_failure_of_the_stage_with_the_reason(panda):
