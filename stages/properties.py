@@ -104,9 +104,9 @@ class Property:
             return "default"
         return "undefined"
 
-    @property
-    def value(self) -> Any:
-        """The value from the best source; raises InputError if undefined."""
+    def value_or(self, fallback: Any) -> Any:
+        """The value from the best source, or ``fallback`` when no source gives one (one pass:
+        :meth:`PropertyMap.get` reads thousands of values a run)."""
         if self.manual is not UNSET:
             return self.manual
         if self.from_interface is not UNSET:
@@ -115,6 +115,14 @@ class Property:
             return self.from_parent
         if self.default is not UNSET:
             return self.default
+        return fallback
+
+    @property
+    def value(self) -> Any:
+        """The value from the best source; raises InputError if undefined."""
+        found = self.value_or(UNSET)
+        if found is not UNSET:
+            return found
         hints = []
         if Source.INTERFACE in self.init_from:
             hints.append(f"the incoming state has no property {self.source_name!r}")
@@ -216,18 +224,7 @@ class PropertyMap:
     def get(self, name: str, fallback: Any = None) -> Any:
         """The value of ``name``, or ``fallback`` when it is undeclared or undefined."""
         p = self._props.get(name)
-        if p is None:
-            return fallback
-        # (Property.value's order of sources, in one pass: read thousands of times a run)
-        if p.manual is not UNSET:
-            return p.manual
-        if p.from_interface is not UNSET:
-            return p.from_interface
-        if p.from_parent is not UNSET:
-            return p.from_parent
-        if p.default is not UNSET:
-            return p.default
-        return fallback
+        return fallback if p is None else p.value_or(fallback)
 
     def __setitem__(self, name: str, value: Any) -> None:
         self.set(name, value)
