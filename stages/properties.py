@@ -83,12 +83,7 @@ class Property:
     @property
     def defined(self) -> bool:
         """Whether any source gives a value."""
-        return (
-            self.manual is not UNSET
-            or self.from_interface is not UNSET
-            or self.from_parent is not UNSET
-            or self.default is not UNSET
-        )
+        return self.value_or(UNSET) is not UNSET
 
     @property
     def source(self) -> str:

@@ -83,6 +83,8 @@ class MoveRelative(MotionStage):
             direction=propagation,
             **options,
         )
+        #: (the property values :meth:`_motion` last read, and its answer for them)
+        self._motion_memo: tuple[tuple[Any, Any, Any], tuple[Any, ...]] | None = None
         p = self.properties
         p.declare("direction", type=(tuple, list, np.ndarray), description="motion direction")
         p.declare("twist", type=(tuple, list, np.ndarray), description="(v m, ω rad)")
@@ -152,7 +154,7 @@ class MoveRelative(MotionStage):
         three times, and the values rarely change)."""
         p = self.properties
         key = (p.get("direction"), p.get("twist"), p["max_distance"])
-        memo = self.__dict__.get("_motion_memo")
+        memo = self._motion_memo
         try:
             if memo is not None and memo[0] == key:
                 return memo[1]
